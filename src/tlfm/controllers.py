@@ -1,0 +1,230 @@
+r"""Joint-trajectory tracking controllers.
+
+Backstepping (Section 3 of the paper, corrected)
+------------------------------------------------
+Partition eq (3) by :math:`q = (\theta, \delta)` and write
+:math:`g = h + Kq + D\dot q` for all but the inertial terms:
+
+.. math::
+
+    N_{11}\ddot\theta + N_{12}\ddot\delta + g_1 = \tau, \qquad
+    N_{21}\ddot\theta + N_{22}\ddot\delta + g_2 = 0 .
+
+Eliminating :math:`\ddot\delta` gives eq (10),
+:math:`A\ddot\theta + B\dot\theta + C = \tau`, with
+:math:`A = N_{11} - N_{12}N_{22}^{-1}N_{21}` and
+:math:`B\dot\theta + C = g_1 - N_{12}N_{22}^{-1}g_2`.  With
+:math:`z_3 = -A^{-1}(B\dot\theta + C)`, the errors
+:math:`e_1 = \theta_d - \theta`, :math:`e_2 = u - \dot\theta`,
+:math:`u = \dot\theta_d + c_1 e_1`, and
+
+.. math::
+
+    \tau = A(\dot u - z_3 + e_1 + c_2 e_2), \qquad
+    \dot u = \ddot\theta_d + c_1(\dot\theta_d - \dot\theta),
+
+the error dynamics are :math:`\dot e_1 = -c_1 e_1 + e_2`,
+:math:`\dot e_2 = -e_1 - c_2 e_2`, and
+:math:`V = \tfrac12(e_1^\top e_1 + e_2^\top e_2)` decreases as
+:math:`\dot V = -e_1^\top c_1 e_1 - e_2^\top c_2 e_2`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from control import NonlinearIOSystem
+
+from ._linalg import solve_spd
+from ._names import indexed, state_names
+from ._validation import as_float_array, check_square_spd
+from .model import TLFMModel
+
+__all__ = ["backstepping_controller", "BacksteppingLaw"]
+
+_REFERENCE = indexed("theta_d", 2) + indexed("dtheta_d", 2) + indexed("ddtheta_d", 2)
+
+
+def _error_map(c1, c2):
+    """G with (e1, e2, w) = G (theta_d, dtheta_d, ddtheta_d, theta, dtheta).
+
+    e1 = theta_d - theta, e2 = dtheta_d + c1 e1 - dtheta and the commanded
+    joint acceleration w = du + e1 + c2 e2 with du = ddtheta_d + c1 (dtheta_d
+    - dtheta) are all linear in the reference and the joint state.
+    """
+    I, Z = np.eye(2), np.zeros((2, 2))
+    P, S = I + c2 @ c1, c1 + c2
+    return np.block([[I, Z, Z, -I, Z],
+                     [c1, I, Z, -c1, -I],
+                     [P, S, I, -P, -S]])
+
+
+class BacksteppingLaw:
+    r"""The corrected backstepping law on a nominal model.
+
+    The torque :math:`\tau = A(\dot u - z_3 + e_1 + c_2 e_2) = A w +
+    B\dot\theta + C` is evaluated without forming :math:`A`: it is the
+    torque for which eq (3) gives :math:`\ddot\theta = w`, namely
+    :math:`\tau = N_{11} w + N_{12}\ddot\delta + g_1` with
+    :math:`\ddot\delta = -N_{22}^{-1}(N_{21} w + g_2)` and
+    :math:`g = h + Kq + D\dot q` (one solve with one right-hand side).
+
+    Parameters
+    ----------
+    model : TLFMModel
+        The nominal model the controller is built on.
+    c1, c2 : array_like
+        Gains: 2 diagonal entries or a 2x2 symmetric positive definite matrix.
+
+    Raises
+    ------
+    ValueError
+        If a gain is not symmetric positive definite or has the wrong shape.
+    """
+
+    def __init__(self, model, c1, c2):
+        if not isinstance(model, TLFMModel):
+            raise TypeError(f"model must be a TLFMModel, got {model!r}")
+        self.model = model
+        self.c1 = check_square_spd("c1", c1, 2)
+        self.c2 = check_square_spd("c2", c2, 2)
+        # errors = reference G_reference + x G_state, x = (q, qd).
+        G = _error_map(self.c1, self.c2)
+        nq = model.nq
+        self._G_reference = G[:, :6].T.copy()
+        self._G_state = np.zeros((2 * nq, 6))
+        self._G_state[:2] = G[:, 6:8].T
+        self._G_state[nq:nq + 2] = G[:, 8:10].T
+
+    def __call__(self, x, reference, terms=None):
+        """Evaluate the law at plant states and references.
+
+        Parameters
+        ----------
+        x : ndarray, shape (..., 2 nq)
+            Plant state (measured or estimated).
+        reference : ndarray, shape (..., 6)
+            ``(theta_d, dtheta_d, ddtheta_d)``.
+        terms : tuple of ndarray, optional
+            ``(N, g)`` of the nominal model at ``x``, when the caller has them.
+
+        Returns
+        -------
+        tau, e1, e2 : ndarray, shape (..., 2)
+            Torque [N m] and the errors [rad], [rad/s].
+        V : ndarray, shape (...)
+            :math:`\tfrac12(e_1^\top e_1 + e_2^\top e_2)`.
+        """
+        if terms is None:
+            terms = self.model._mass_and_forces(x)
+        errors, accel = self._commanded(x, reference, terms)
+        N, g = terms
+        tau = _matvec(N[..., :2, :], accel) + g[..., :2]
+        e = errors[..., :4]
+        return tau, errors[..., :2], errors[..., 2:4], 0.5 * (e * e).sum(-1)
+
+    def _commanded(self, x, reference, terms):
+        """Errors (e1, e2, w) and the accelerations (w, ddelta) the law asks of
+        the nominal model, given its ``(N, g)`` at ``x``."""
+        N, g = terms
+        errors = reference @ self._G_reference + x @ self._G_state
+        w = errors[..., 4:]
+        ddelta = -solve_spd(N[..., 2:, 2:], _matvec(N[..., 2:, :2], w) + g[..., 2:],
+                            "N22")
+        return errors, np.concatenate((w, ddelta), axis=-1)
+
+
+def _matvec(A, v):
+    """A v over leading dimensions (plain matmul for one matrix and vector)."""
+    if A.ndim == 2 and v.ndim == 1:
+        return A @ v
+    return (A @ v[..., None])[..., 0]
+
+
+def backstepping_controller(params=None, c1=(2, 40), c2=(2, 40), n_modes=2,
+                            mode_shapes="clamped-free", name="backstepping"):
+    r"""The paper's backstepping tracking law, corrected, as a static system.
+
+    .. math::
+
+        \tau = A(\dot u - z_3 + e_1 + c_2 e_2), \quad
+        e_1 = \theta_d - \theta, \quad e_2 = \dot\theta_d + c_1 e_1
+        - \dot\theta, \quad z_3 = -A^{-1}(B\dot\theta + C)
+
+    with A, B, C of eq (10) from the nominal model (see the module
+    documentation for the derivation and `errata` for the paper's typos).
+
+    Parameters
+    ----------
+    params : TLFMParameters, optional
+        Nominal parameters the law is built on; `TLFMParameters.paper` if
+        None.  They are fixed: ``params=`` at simulation time changes a plant,
+        not this controller's model, which is how model error is studied.
+    c1, c2 : array_like, default (2, 40)
+        Gains: a vector (the diagonal) or a 2x2 symmetric positive definite
+        matrix.
+    n_modes : int, default 2
+        Modes per link of the nominal model (the plant state it reads must
+        have the same number).
+    mode_shapes : {"clamped-free", "clamped-mass"}, default "clamped-free"
+    name : str, default "backstepping"
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Static (no states), with ports
+
+        * inputs: ``theta_d[i]``, ``dtheta_d[i]``, ``ddtheta_d[i]`` then the
+          plant state signals ``theta[i]``, ``delta[j]``, ``dtheta[i]``,
+          ``ddelta[j]``;
+        * outputs: ``tau[i]`` (N m), ``e1[i]`` (rad), ``e2[i]`` (rad/s) and
+          ``V``.
+
+        The law is ``.law`` (a `BacksteppingLaw`), for batched evaluation.
+
+    Raises
+    ------
+    ValueError
+        If ``c1`` or ``c2`` is not symmetric positive definite or has the
+        wrong shape.
+
+    Examples
+    --------
+    >>> import numpy as np, tlfm
+    >>> ctrl = tlfm.backstepping_controller()
+    >>> ref = np.zeros(6); x = np.zeros(12)
+    >>> ctrl.output(0.0, [], np.concatenate([ref, x]))
+    array([0., 0., 0., 0., 0., 0., 0.])
+    """
+    model = TLFMModel(params, n_modes=n_modes, mode_shapes=mode_shapes)
+    law = BacksteppingLaw(model, c1, c2)
+    nx = 2 * model.nq
+
+    def output(t, x, u, params):
+        tau, e1, e2, V = law(u[6:6 + nx], u[:6])
+        return np.concatenate((tau, e1, e2, [V]))
+
+    sys = NonlinearIOSystem(
+        None, output, inputs=_REFERENCE + state_names(model.n_modes),
+        outputs=indexed("tau", 2) + indexed("e1", 2) + indexed("e2", 2) + ["V"],
+        name=name)
+    sys.law = law
+    return sys
+
+
+def lyapunov_rate(c1, c2, e1, e2):
+    r""":math:`\dot V = -e_1^\top c_1 e_1 - e_2^\top c_2 e_2` (nominal plant).
+
+    Parameters
+    ----------
+    c1, c2 : array_like, shape (2, 2)
+    e1, e2 : array_like, shape (..., 2)
+
+    Returns
+    -------
+    ndarray, shape (...)
+    """
+    c1, c2 = np.asarray(c1, float), np.asarray(c2, float)
+    e1 = as_float_array("e1", e1, trailing=(2,))
+    e2 = as_float_array("e2", e2, trailing=(2,))
+    return -(np.einsum("...i,ij,...j->...", e1, c1, e1)
+             + np.einsum("...i,ij,...j->...", e2, c2, e2))

@@ -1,0 +1,189 @@
+r"""The arm as a python-control system."""
+
+from __future__ import annotations
+
+import operator
+
+import numpy as np
+from control import NonlinearIOSystem
+
+from ._names import indexed, state_names
+from .model import TLFMModel
+from .parameters import TLFMParameters
+
+__all__ = ["plant", "TLFMPlant", "ModelCache"]
+
+_FIELDS = TLFMParameters.field_names()
+_field_values = operator.itemgetter(*_FIELDS)
+
+
+class ModelCache:
+    """Models of one assumed-mode basis for the ``params`` dicts a solver sends.
+
+    python-control passes the merged ``params`` dict to every call of a
+    system's update function.  Rebuilding the model on each call would cost
+    far more than evaluating it, so models are kept by parameter values; the
+    basis (and so the meaning of the modal coordinates) stays that of
+    ``base``, whatever the parameters.
+
+    Parameters
+    ----------
+    base : TLFMModel
+        The model built at construction; its parameters fill in any field a
+        ``params`` dict lacks.
+    """
+
+    def __init__(self, base, maxsize=16):
+        self.base = base
+        self._maxsize = maxsize
+        self._key = self._key_of(base.params.as_dict())
+        self._model = base
+        self._models = {self._key: base}
+
+    @staticmethod
+    def _key_of(params):
+        try:
+            return _field_values(params)
+        except KeyError:
+            return tuple(map(params.get, _FIELDS))
+
+    def __call__(self, params):
+        """The model for a ``params`` dict (unknown keys are ignored)."""
+        key = self._key_of(params)
+        if key == self._key:
+            return self._model
+        model = self._models.get(key)
+        if model is None:
+            values = TLFMParameters.from_dict(params, base=self.base.params)
+            model = TLFMModel(values, n_modes=self.base.n_modes,
+                              mode_shapes=self.base.mode_shapes)
+            if len(self._models) >= self._maxsize:
+                self._models.pop(next(iter(self._models)))
+            self._models[key] = model
+        self._key, self._model = key, model
+        return model
+
+
+class TLFMPlant(NonlinearIOSystem):
+    """A `control.NonlinearIOSystem` of the arm that also carries its model.
+
+    Create it with `plant`.
+
+    Attributes
+    ----------
+    model : TLFMModel
+        The model built from the construction parameters.
+    n_modes : int
+    """
+
+    def __init__(self, model, name="tlfm"):
+        self.model = model
+        self.n_modes = model.n_modes
+        self._models = ModelCache(model)
+        nq = model.nq
+        super().__init__(
+            self._update, self._output,
+            inputs=indexed("tau", 2) + indexed("tau_d", 2),
+            outputs=(state_names(model.n_modes) + indexed("y_tip", 2)
+                     + indexed("p_tip", 2)),
+            states=state_names(model.n_modes),
+            params=model.params.as_dict(), name=name)
+        self._nq = nq
+
+    def _update(self, t, x, u, params):
+        model = self._models(params)
+        qdd = model._accelerations(x, u[:2] + u[2:])
+        return np.concatenate((x[self._nq:], qdd))
+
+    def _output(self, t, x, u, params):
+        model = self._models(params)
+        q = x[:self._nq]
+        return np.concatenate((x, model._tip_deflection(q),
+                               model._tip_position(q)[1]))
+
+    def state_vector(self, theta=(0.0, 0.0), delta=None, dtheta=(0.0, 0.0),
+                     ddelta=None):
+        """Assemble a plant state from its parts (zeros where omitted).
+
+        Parameters
+        ----------
+        theta, dtheta : array_like, shape (2,)
+            Joint angles [rad] and rates [rad/s].
+        delta, ddelta : array_like, shape (2 * n_modes,), optional
+            Modal coordinates [m] and their rates [m/s].
+
+        Returns
+        -------
+        ndarray, shape (2 * nq,)
+        """
+        return _state_vector(self.model.n_modes, theta, delta, dtheta, ddelta)
+
+
+def _state_vector(n_modes, theta, delta, dtheta, ddelta):
+    from ._validation import as_float_array
+    zeros = np.zeros(2 * n_modes)
+    parts = [as_float_array("theta", theta, trailing=(2,)),
+             as_float_array("delta", zeros if delta is None else delta,
+                            trailing=(2 * n_modes,)),
+             as_float_array("dtheta", dtheta, trailing=(2,)),
+             as_float_array("ddelta", zeros if ddelta is None else ddelta,
+                            trailing=(2 * n_modes,))]
+    for name, part in zip(("theta", "delta", "dtheta", "ddelta"), parts):
+        if part.ndim != 1:
+            raise ValueError(f"{name} must be one-dimensional, got shape "
+                             f"{part.shape}")
+    return np.concatenate(parts)
+
+
+def plant(params=None, n_modes=2, mode_shapes="clamped-free", name="tlfm"):
+    r"""The two-link flexible manipulator as a `control.NonlinearIOSystem`.
+
+    Implements eq (3) of the paper with the model of `TLFMModel`:
+
+    .. math::
+
+        \dot x = \begin{bmatrix} \dot q \\ N(q)^{-1}\big(b(\tau + \tau_d)
+        - h(q, \dot q) - K q - D \dot q\big) \end{bmatrix}, \qquad
+        x = (q, \dot q).
+
+    Parameters
+    ----------
+    params : TLFMParameters, optional
+        Physical parameters; `TLFMParameters.paper` if None.
+    n_modes : int, default 2
+        Assumed modes per link.
+    mode_shapes : {"clamped-free", "clamped-mass"}, default "clamped-free"
+        Assumed-mode basis, see `TLFMModel`.
+    name : str, default "tlfm"
+        System name.
+
+    Returns
+    -------
+    TLFMPlant
+        A `control.NonlinearIOSystem` with these ports:
+
+        * inputs: ``tau[0]``, ``tau[1]`` (joint torques, N m), ``tau_d[0]``,
+          ``tau_d[1]`` (disturbance torques, N m);
+        * states: ``theta[0..1]`` (rad), ``delta[0..2n-1]`` (m),
+          ``dtheta[0..1]`` (rad/s), ``ddelta[0..2n-1]`` (m/s);
+        * outputs: the states under the same names, then ``y_tip[0..1]``
+          (tip deflection angle of each link, eq 2, rad) and ``p_tip[0..1]``
+          (x, y of the end effector, m);
+        * params: the fields of `TLFMParameters` (``params=`` of
+          `control.input_output_response` overrides them; the assumed-mode
+          basis stays the one built here, so states keep their meaning).
+
+    Examples
+    --------
+    >>> import control as ct, numpy as np, tlfm
+    >>> arm = tlfm.plant()
+    >>> T = np.linspace(0, 0.2, 21)
+    >>> U = np.zeros((4, T.size)); U[0] = 0.5
+    >>> resp = ct.input_output_response(arm, T, U, params={"Mp": 0.3})
+    >>> resp.outputs.shape
+    (16, 21)
+    """
+    model = TLFMModel(params, n_modes=n_modes, mode_shapes=mode_shapes)
+    if not isinstance(name, str):
+        raise TypeError(f"name must be a string, got {name!r}")
+    return TLFMPlant(model, name=name)

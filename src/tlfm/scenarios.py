@@ -1,0 +1,488 @@
+r"""Closed-loop diagrams and the paper's simulation scenario.
+
+`closed_loop` wires a plant, a tracking controller, a trajectory and
+optional disturbance and measurement-noise blocks by signal name::
+
+    trajectory ──theta_d, dtheta_d, ddtheta_d──┐
+                                               ▼
+    disturbance ──tau_d──► plant ──state──► [noise] ──► controller ──tau──► plant
+
+For the blocks of this package it returns a *fused* system: one
+`control.NonlinearIOSystem` with the same states, inputs, outputs and
+parameters as the `control.interconnect` of the blocks, whose right-hand side
+evaluates the arm's dynamics terms once per call and shares them with the
+controller when the controller's model is the plant's.  python-control's
+generic interconnect evaluates every block's output several times per call;
+the fused loop gives the same trajectories (the test suite checks it) about
+ten times faster.  ``fused=False`` returns the interconnect itself.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import control as ct
+from control import NonlinearIOSystem
+
+from ._names import indexed, state_names
+from ._validation import as_float_array, check_positive_int, check_real, check_square_spd
+from .controllers import backstepping_controller
+from .parameters import TLFMParameters
+from .plant import TLFMPlant, plant as make_plant
+from .trajectories import paper_trajectory
+
+__all__ = ["closed_loop", "paper_scenario", "PaperScenario", "FusedClosedLoop"]
+
+_REFERENCE = indexed("theta_d", 2) + indexed("dtheta_d", 2) + indexed("ddtheta_d", 2)
+_CONTROLLER_OUTPUTS = indexed("tau", 2) + indexed("e1", 2) + indexed("e2", 2) + ["V"]
+
+
+def _check_blocks(plant, controller, trajectory, disturbance, noise):
+    if not isinstance(plant, ct.InputOutputSystem):
+        raise TypeError(f"plant must be a python-control system, got {plant!r}")
+    for role, sys in (("controller", controller), ("trajectory", trajectory),
+                      ("disturbance", disturbance), ("noise", noise)):
+        if sys is not None and not isinstance(sys, ct.InputOutputSystem):
+            raise TypeError(f"{role} must be a python-control system, got {sys!r}")
+    outputs = set(plant.output_labels)
+    missing = [s for s in controller.input_labels
+               if s not in _REFERENCE and s not in outputs]
+    if missing:
+        raise ValueError(f"controller inputs {missing} are not plant outputs "
+                         f"(plant outputs: {plant.output_labels})")
+    if any(s not in trajectory.output_labels for s in _REFERENCE):
+        raise ValueError(f"trajectory must output {_REFERENCE}, got "
+                         f"{trajectory.output_labels}")
+    if "tau[0]" not in controller.output_labels:
+        raise ValueError("controller must output tau[0], tau[1]; got "
+                         f"{controller.output_labels}")
+    if disturbance is not None and disturbance.output_labels != indexed("tau_d", 2):
+        raise ValueError("disturbance must output tau_d[0], tau_d[1]; got "
+                         f"{disturbance.output_labels}")
+    if noise is not None:
+        unknown = [s for s in noise.input_labels if s not in outputs]
+        if unknown:
+            raise ValueError(f"noise inputs {unknown} are not plant outputs")
+
+
+def _outputs(plant, controller, trajectory, disturbance, noise):
+    names = list(plant.output_labels) + list(controller.output_labels)
+    names += list(trajectory.output_labels)
+    if disturbance is not None:
+        names += list(disturbance.output_labels)
+    if noise is not None:
+        names += list(noise.output_labels)
+    return names
+
+
+def _interconnect(plant, controller, trajectory, disturbance, noise, name):
+    syslist = [plant, controller, trajectory]
+    syslist += [s for s in (disturbance, noise) if s is not None]
+    measured = {}
+    if noise is not None:
+        measured = dict(zip(noise.input_labels, noise.output_labels))
+    connections = []
+    for signal in controller.input_labels:
+        if signal in _REFERENCE:
+            source = f"{trajectory.name}.{signal}"
+        elif signal in measured:
+            source = f"{noise.name}.{measured[signal]}"
+        else:
+            source = f"{plant.name}.{signal}"
+        connections.append([f"{controller.name}.{signal}", source])
+    for i in range(2):
+        connections.append([f"{plant.name}.tau[{i}]", f"{controller.name}.tau[{i}]"])
+        if disturbance is not None:
+            connections.append([f"{plant.name}.tau_d[{i}]",
+                                f"{disturbance.name}.tau_d[{i}]"])
+    if noise is not None:
+        for signal in noise.input_labels:
+            connections.append([f"{noise.name}.{signal}", f"{plant.name}.{signal}"])
+    outputs = _outputs(plant, controller, trajectory, disturbance, noise)
+    outlist = []
+    for sys in syslist:
+        outlist += [f"{sys.name}.{s}" for s in sys.output_labels]
+    inplist, inputs = [], []
+    if disturbance is None:
+        inplist = [f"{plant.name}.tau_d[{i}]" for i in range(2)]
+        inputs = indexed("tau_d", 2)
+    return ct.interconnect(syslist, connections=connections, inplist=inplist,
+                           inputs=inputs, outlist=outlist, outputs=outputs,
+                           name=name)
+
+
+class FusedClosedLoop(NonlinearIOSystem):
+    """The loop of `closed_loop` as one system (same ports as the interconnect).
+
+    Attributes
+    ----------
+    plant, controller, trajectory, disturbance, noise
+        The blocks it was built from.
+    progress : callable or None
+        If set, called as ``progress(t)`` with the solver's time, at most
+        every 1 % of ``progress_span`` seconds; for progress bars.
+    """
+
+    def __init__(self, plant, controller, trajectory, disturbance, noise, name):
+        self.plant, self.controller = plant, controller
+        self.trajectory, self.disturbance, self.noise = trajectory, disturbance, noise
+        self.progress, self.progress_span, self._next_report = None, 1.0, 0.0
+        self._law = controller.law
+        self._reference = trajectory.trajectory._at
+        self._dist = None if disturbance is None else disturbance.signal.at
+        self._nq = plant.nstates // 2
+        # State entries the noise block corrupts (the controller reads the
+        # plant state, in order: `_fusable` checks it).
+        self._noisy = None
+        if noise is not None:
+            states = list(plant.state_labels)
+            noisy = [(states.index(s), j) for j, s in enumerate(noise.input_labels)
+                     if s in states]
+            self._noisy = (np.array([k for k, _ in noisy], dtype=int),
+                           np.array([j for _, j in noisy], dtype=int))
+            self._noise_in = [plant.output_labels.index(s)
+                              for s in noise.input_labels]
+        self._last_model, self._last_shared = None, False
+        super().__init__(
+            self._update, self._output,
+            inputs=indexed("tau_d", 2) if disturbance is None else 0,
+            outputs=_outputs(plant, controller, trajectory, disturbance, noise),
+            states=list(plant.state_labels), params=dict(plant.params),
+            name=name)
+
+    def _shares_terms(self, model):
+        # The controller may reuse the plant's N and g when its nominal model
+        # is the same model and it reads the true state.
+        if model is not self._last_model:
+            nominal = self._law.model
+            self._last_shared = self._noisy is None and (
+                model is nominal or (model.params == nominal.params
+                                     and model.same_basis(nominal)))
+            self._last_model = model
+        return self._last_shared
+
+    def _measured(self, t, x):
+        if self._noisy is None:
+            return x
+        xm = x.copy()
+        k, j = self._noisy
+        xm[k] += self.noise.noise.at(t)[j]
+        return xm
+
+    def _tau_d(self, t, u):
+        return u[:2] if self._dist is None else self._dist(t)
+
+    def _update(self, t, x, u, params):
+        if self.progress is not None and t >= self._next_report:
+            self._next_report = t + 0.01 * self.progress_span
+            self.progress(t)
+        model = self.plant._models(params)
+        reference = self._reference(t)
+        terms = model._mass_and_forces(x)
+        tau_d = self._tau_d(t, u)
+        if self._shares_terms(model):
+            # Plant and controller share the model and the state: the plant
+            # accelerates exactly as the law commands (computed torque), so
+            # N^-1 (b tau - g) need not be formed; only a disturbance adds.
+            qdd = self._law._commanded(x, reference, terms)[1]
+            if tau_d[0] or tau_d[1]:
+                qdd = qdd + model._accelerations_from(terms[0], 0.0 * terms[1],
+                                                      tau_d)
+        else:
+            tau = self._law(self._measured(t, x), reference)[0]
+            qdd = model._accelerations_from(*terms, tau + tau_d)
+        return np.concatenate((x[self._nq:], qdd))
+
+    def _rhs(self, t, x, u):
+        # Skip NonlinearIOSystem._rhs's array conversion: _update returns one.
+        return self._update(t, x, u, self._current_params)
+
+    def _output(self, t, x, u, params):
+        y_plant = self.plant._output(t, x, u, params)
+        reference = np.array(self._reference(t))
+        tau, e1, e2, V = self._law(self._measured(t, x), reference)
+        parts = [y_plant, tau, e1, e2, [V], reference]
+        if self.disturbance is not None:
+            parts.append(self._tau_d(t, u))
+        if self.noise is not None:
+            parts.append(y_plant[self._noise_in] + self.noise.noise.at(t))
+        return np.concatenate(parts)
+
+
+def _fusable(plant, controller, trajectory, disturbance, noise):
+    return (isinstance(plant, TLFMPlant) and hasattr(controller, "law")
+            and list(controller.output_labels) == _CONTROLLER_OUTPUTS
+            and list(controller.input_labels) == _REFERENCE + list(plant.state_labels)
+            and hasattr(getattr(trajectory, "trajectory", None), "_at")
+            and (disturbance is None or hasattr(disturbance, "signal"))
+            and (noise is None or hasattr(noise, "noise")))
+
+
+def closed_loop(plant, controller, trajectory, disturbance=None, noise=None,
+                name="closed_loop", fused=None):
+    """The tracking loop of a plant, a controller and a trajectory.
+
+    Parameters
+    ----------
+    plant : control.InputOutputSystem
+        Usually `plant`; must output the state signals the controller reads.
+    controller : control.InputOutputSystem
+        Inputs ``theta_d[i]``, ``dtheta_d[i]``, ``ddtheta_d[i]`` and plant
+        signals; outputs ``tau[i]`` (and, for `backstepping_controller`,
+        ``e1[i]``, ``e2[i]``, ``V``).
+    trajectory : control.InputOutputSystem
+        Outputs the reference, e.g. `paper_trajectory`.
+    disturbance : control.InputOutputSystem, optional
+        Drives ``tau_d[i]`` (`disturbance`).  Without it ``tau_d[i]`` are the
+        closed loop's inputs.
+    noise : control.InputOutputSystem, optional
+        A `measurement_noise` block: the controller reads ``<signal>_meas``
+        for the signals it corrupts.
+    name : str, default "closed_loop"
+    fused : bool, optional
+        Return a `FusedClosedLoop` (True), the `control.interconnect`
+        (False), or decide (None: fused when every block is one of this
+        package's).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        States: the plant's first (then any dynamic block's).  Inputs:
+        ``tau_d[i]`` when there is no disturbance block, else none.
+        Outputs, by name: the plant outputs, the controller outputs
+        (``tau[i]``, ``e1[i]``, ``e2[i]``, ``V``), the reference, and the
+        disturbance and noisy-measurement signals when present.  Parameters:
+        the plant's (``params=`` at simulation time changes the plant only).
+
+    Raises
+    ------
+    ValueError
+        If the blocks' signals do not match, or ``fused=True`` for blocks
+        that cannot be fused.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> loop = tlfm.closed_loop(tlfm.plant(), tlfm.backstepping_controller(),
+    ...                         tlfm.paper_trajectory())
+    >>> loop.state_labels[:2], loop.input_labels
+    (['theta[0]', 'theta[1]'], ['tau_d[0]', 'tau_d[1]'])
+    """
+    _check_blocks(plant, controller, trajectory, disturbance, noise)
+    can_fuse = _fusable(plant, controller, trajectory, disturbance, noise)
+    if fused is None:
+        fused = can_fuse
+    elif fused and not can_fuse:
+        raise ValueError("fused=True needs this package's plant, "
+                         "backstepping-type controller, trajectory, "
+                         "disturbance and noise blocks; use fused=False")
+    if fused:
+        return FusedClosedLoop(plant, controller, trajectory, disturbance,
+                               noise, name)
+    return _interconnect(plant, controller, trajectory, disturbance, noise, name)
+
+
+# ----------------------------------------------------------------------
+# The paper's scenario, eqs (25)-(27)
+# ----------------------------------------------------------------------
+#: q(0) of eq (26): theta1, theta2, delta11, delta12, delta21, delta22.
+PAPER_Q0 = (0.01, 0.01, 0.0, 1e-4, 0.0, 1e-4)
+
+
+@dataclass(frozen=True)
+class PaperScenario:
+    r"""The simulation of Section 4: eqs (25)-(27) with Table 2.
+
+    Parameters
+    ----------
+    params : TLFMParameters, optional
+        The arm; `TLFMParameters.paper` (0.145 kg payload) if None.
+    c1, c2 : array_like, default diag(2, 40)
+        Backstepping gains of eq (27).
+    t_final : float, default 10
+        Horizon [s].  The paper does not state it; its figures settle well
+        before 10 s.
+    n_modes : int, default 2
+        Modes per link (the paper's 2).
+    mode_shapes : str, default "clamped-free"
+
+    Attributes
+    ----------
+    initial_state : ndarray
+        Plant state at t = 0: q(0) of eq (26), zero velocities.  The modal
+        entries of eq (26) are read as the coordinates of modes 1 and 2 of
+        each link in metres (higher modes start at zero; with one mode per
+        link the second-mode entries are dropped).
+    trajectory : control.NonlinearIOSystem
+        `paper_trajectory`, eq (25).
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> s = tlfm.paper_scenario()
+    >>> s.initial_state[:6]
+    array([0.01  , 0.01  , 0.    , 0.0001, 0.    , 0.0001])
+    """
+
+    params: TLFMParameters = None
+    c1: object = (2.0, 40.0)
+    c2: object = (2.0, 40.0)
+    t_final: float = 10.0
+    n_modes: int = 2
+    mode_shapes: str = "clamped-free"
+
+    def __post_init__(self):
+        params = TLFMParameters.paper() if self.params is None else self.params
+        if not isinstance(params, TLFMParameters):
+            raise TypeError(f"params must be TLFMParameters, got {params!r}")
+        object.__setattr__(self, "params", params)
+        object.__setattr__(self, "c1", check_square_spd("c1", self.c1, 2))
+        object.__setattr__(self, "c2", check_square_spd("c2", self.c2, 2))
+        object.__setattr__(self, "t_final",
+                           check_real("t_final", self.t_final, positive=True))
+        object.__setattr__(self, "n_modes",
+                           check_positive_int("n_modes", self.n_modes))
+
+    @property
+    def initial_state(self):
+        n = self.n_modes
+        x0 = np.zeros(2 * (2 + 2 * n))
+        x0[:2] = PAPER_Q0[:2]
+        for link in range(2):
+            paper_modes = PAPER_Q0[2 + 2 * link: 4 + 2 * link]
+            k = min(n, 2)
+            x0[2 + link * n: 2 + link * n + k] = paper_modes[:k]
+        return x0
+
+    @property
+    def trajectory(self):
+        return paper_trajectory()
+
+    def replace(self, **changes):
+        """A copy with some fields changed.
+
+        Returns
+        -------
+        PaperScenario
+        """
+        return dataclasses.replace(self, **changes)
+
+    def plant(self, params=None):
+        """The plant of this scenario (``params`` overrides the arm).
+
+        Returns
+        -------
+        TLFMPlant
+        """
+        return make_plant(self.params if params is None else params,
+                          n_modes=self.n_modes, mode_shapes=self.mode_shapes)
+
+    def controller(self):
+        """The backstepping controller on the nominal arm, gains of eq (27).
+
+        Returns
+        -------
+        control.NonlinearIOSystem
+        """
+        return backstepping_controller(self.params, self.c1, self.c2,
+                                       n_modes=self.n_modes,
+                                       mode_shapes=self.mode_shapes)
+
+    def closed_loop(self, plant_params=None, disturbance=None, noise=None,
+                    fused=None):
+        """The closed loop: plant (true arm), controller (nominal), trajectory.
+
+        Parameters
+        ----------
+        plant_params : TLFMParameters, optional
+            The true arm, if it differs from the nominal ``params``.
+        disturbance, noise : control.InputOutputSystem, optional
+        fused : bool, optional
+            See `closed_loop`.
+
+        Returns
+        -------
+        control.NonlinearIOSystem
+        """
+        return closed_loop(self.plant(plant_params), self.controller(),
+                           self.trajectory, disturbance=disturbance,
+                           noise=noise, fused=fused)
+
+    def time_points(self, step=1e-3):
+        """Output times from 0 to ``t_final`` every ``step`` seconds.
+
+        Returns
+        -------
+        ndarray
+        """
+        step = check_real("step", step, positive=True)
+        return np.linspace(0.0, self.t_final, int(round(self.t_final / step)) + 1)
+
+    def simulate(self, plant_params=None, *, disturbance=None, noise=None,
+                 rtol=1e-8, atol=1e-10, method="RK45", step=1e-3,
+                 progress=None, fused=None):
+        """Simulate the scenario with `control.input_output_response`.
+
+        Parameters
+        ----------
+        plant_params : TLFMParameters, optional
+            True arm (the controller keeps the nominal ``params``).
+        disturbance, noise : control.InputOutputSystem, optional
+        rtol, atol : float
+            Solver tolerances (defaults 1e-8, 1e-10).
+        method : str, default "RK45"
+            `scipy.integrate.solve_ivp` method.
+        step : float, default 1e-3
+            Output sampling [s].
+        progress : callable, optional
+            ``progress(fraction)`` with the simulated fraction of
+            ``t_final`` (fused loops only).
+        fused : bool, optional
+            See `closed_loop`.
+
+        Returns
+        -------
+        control.TimeResponseData
+
+        Raises
+        ------
+        RuntimeError
+            If the integration fails (the solver's message is included).
+        """
+        check_real("rtol", rtol, positive=True)
+        check_real("atol", atol, positive=True)
+        loop = self.closed_loop(plant_params, disturbance, noise, fused)
+        if progress is not None and isinstance(loop, FusedClosedLoop):
+            loop.progress = lambda t: progress(min(t / self.t_final, 1.0))
+            loop.progress_span = self.t_final
+        T = self.time_points(step)
+        x0 = np.zeros(loop.nstates)
+        x0[:self.initial_state.size] = self.initial_state
+        try:
+            response = ct.input_output_response(
+                loop, T, 0.0, x0, solve_ivp_method=method,
+                solve_ivp_kwargs=dict(rtol=rtol, atol=atol))
+        except RuntimeError as exc:
+            raise RuntimeError(f"paper scenario integration failed: {exc}") from exc
+        if progress is not None:
+            progress(1.0)
+        return response
+
+
+def paper_scenario(**kwargs):
+    """The paper's scenario (eqs 25-27, Table 2); see `PaperScenario`.
+
+    Parameters
+    ----------
+    **kwargs
+        Fields of `PaperScenario` to change (``params``, ``c1``, ``c2``,
+        ``t_final``, ``n_modes``, ``mode_shapes``).
+
+    Returns
+    -------
+    PaperScenario
+    """
+    return PaperScenario(**kwargs)

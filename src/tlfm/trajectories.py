@@ -1,0 +1,289 @@
+r"""Desired joint trajectories as static python-control systems.
+
+A trajectory block has no inputs and no states; its outputs are
+``theta_d[i]``, ``dtheta_d[i]`` and ``ddtheta_d[i]`` (rad, rad/s, rad/s²) at
+the simulation time.  Each block also carries the underlying `Trajectory`
+(``block.trajectory``), which evaluates the same signals on arrays of times.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from control import NonlinearIOSystem
+
+from ._names import indexed
+from ._validation import as_float_array, check_real
+
+__all__ = [
+    "Trajectory",
+    "ExponentialTrajectory",
+    "QuinticTrajectory",
+    "CallableTrajectory",
+    "trajectory_system",
+    "paper_trajectory",
+    "rest_to_rest_trajectory",
+    "custom_trajectory",
+]
+
+_OUTPUTS = indexed("theta_d", 2) + indexed("dtheta_d", 2) + indexed("ddtheta_d", 2)
+
+
+class Trajectory:
+    """A twice-differentiable desired trajectory of both joints.
+
+    Subclasses implement `evaluate`.
+    """
+
+    def evaluate(self, t):
+        """Position, velocity and acceleration at times ``t``.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time(s) [s].
+
+        Returns
+        -------
+        ndarray, shape ``(3, 2) + np.shape(t)``
+            ``[0]`` angles [rad], ``[1]`` rates [rad/s], ``[2]`` accelerations
+            [rad/s²]; the second axis is the joint.
+        """
+        raise NotImplementedError
+
+    def __call__(self, t):
+        return self.evaluate(t)
+
+    def final_value(self):
+        """The angles the trajectory settles to (its value at a late time).
+
+        Returns
+        -------
+        ndarray, shape (2,)
+        """
+        raise NotImplementedError
+
+
+class ExponentialTrajectory(Trajectory):
+    r"""Sum of exponentials per joint, with exact derivatives.
+
+    .. math:: \theta_{d,i}(t) = c_i + \sum_k a_{ik}\, e^{\lambda_{ik} t}
+
+    Parameters
+    ----------
+    constants : array_like, shape (2,)
+        Final values :math:`c_i` [rad].
+    amplitudes, rates : array_like, shape (2, K)
+        :math:`a_{ik}` [rad] and :math:`\lambda_{ik}` [1/s]; rates must be
+        negative for the trajectory to settle.
+    """
+
+    def __init__(self, constants, amplitudes, rates):
+        self.constants = as_float_array("constants", constants, trailing=(2,))
+        self.amplitudes = as_float_array("amplitudes", amplitudes)
+        self.rates = as_float_array("rates", rates)
+        if self.amplitudes.ndim != 2 or self.amplitudes.shape[0] != 2:
+            raise ValueError("amplitudes must have shape (2, K), got "
+                             f"{self.amplitudes.shape}")
+        if self.rates.shape != self.amplitudes.shape:
+            raise ValueError(f"rates must have the shape of amplitudes "
+                             f"{self.amplitudes.shape}, got {self.rates.shape}")
+        # Flat tuples for the scalar path used by the integrator.
+        self._terms = tuple(
+            tuple(zip(a.tolist(), r.tolist()))
+            for a, r in zip(self.amplitudes, self.rates))
+        self._c = self.constants.tolist()
+
+    def evaluate(self, t):
+        t = np.asarray(t, dtype=float)
+        e = np.exp(self.rates[..., None] * t.reshape(-1)) * self.amplitudes[..., None]
+        r = self.rates[..., None]
+        out = np.stack([self.constants[:, None] + e.sum(1), (r * e).sum(1),
+                        (r * r * e).sum(1)])
+        return out.reshape((3, 2) + t.shape)
+
+    def _at(self, t):
+        # One time, as nine Python floats: faster than `evaluate` for solvers.
+        out = [0.0] * 6
+        for i, terms in enumerate(self._terms):
+            pos, vel, acc = self._c[i], 0.0, 0.0
+            for a, lam in terms:
+                e = a * math.exp(lam * t)
+                pos += e
+                vel += lam * e
+                acc += lam * lam * e
+            out[i], out[2 + i], out[4 + i] = pos, vel, acc
+        return out
+
+    def final_value(self):
+        return self.constants.copy()
+
+
+class QuinticTrajectory(Trajectory):
+    r"""Rest-to-rest quintic from ``start`` to ``stop`` over ``duration``.
+
+    .. math:: \theta_d = \theta_0 + (\theta_1 - \theta_0)(10 s^3 - 15 s^4
+              + 6 s^5), \qquad s = \mathrm{clip}((t - t_0)/T, 0, 1)
+
+    Zero velocity and acceleration at both ends; constant outside.
+    """
+
+    def __init__(self, start, stop, duration, t0=0.0):
+        self.start = as_float_array("start", start, trailing=(2,))
+        self.stop = as_float_array("stop", stop, trailing=(2,))
+        self.duration = check_real("duration", duration, positive=True)
+        self.t0 = check_real("t0", t0)
+
+    def evaluate(self, t):
+        t = np.asarray(t, dtype=float)
+        s = np.clip((t - self.t0) / self.duration, 0.0, 1.0)
+        inside = (t > self.t0) & (t < self.t0 + self.duration)
+        T = self.duration
+        shape = 10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5
+        dshape = np.where(inside, (30 * s ** 2 - 60 * s ** 3 + 30 * s ** 4) / T, 0.0)
+        ddshape = np.where(inside, (60 * s - 180 * s ** 2 + 120 * s ** 3) / T ** 2,
+                           0.0)
+        span = (self.stop - self.start).reshape((2,) + (1,) * t.ndim)
+        start = self.start.reshape(span.shape)
+        return np.stack([start + span * shape, span * dshape, span * ddshape])
+
+    def final_value(self):
+        return self.stop.copy()
+
+
+class CallableTrajectory(Trajectory):
+    """A trajectory from user callables.
+
+    Parameters
+    ----------
+    position, velocity, acceleration : callable
+        Each maps a time [s] to a length-2 array (rad, rad/s, rad/s²).
+    final : array_like, shape (2,), optional
+        Settling value (for metrics); ``position`` at a late time if None.
+    """
+
+    def __init__(self, position, velocity, acceleration, final=None):
+        for name, fn in (("position", position), ("velocity", velocity),
+                         ("acceleration", acceleration)):
+            if not callable(fn):
+                raise TypeError(f"{name} must be callable, got {fn!r}")
+        self._fns = (position, velocity, acceleration)
+        self._final = None if final is None else as_float_array(
+            "final", final, trailing=(2,))
+
+    def evaluate(self, t):
+        t = np.asarray(t, dtype=float)
+        flat = t.reshape(-1)
+        out = np.empty((3, 2, flat.size))
+        for k, fn in enumerate(self._fns):
+            for j, tj in enumerate(flat):
+                value = np.asarray(fn(float(tj)), dtype=float)
+                if value.shape != (2,):
+                    raise ValueError(
+                        f"trajectory callable {k} must return 2 values, "
+                        f"got shape {value.shape} at t={tj}")
+                out[k, :, j] = value
+        return out.reshape((3, 2) + t.shape)
+
+    def _at(self, t):
+        return self.evaluate(t).reshape(6).tolist()
+
+    def final_value(self):
+        if self._final is not None:
+            return self._final.copy()
+        return self.evaluate(1e6)[0]
+
+
+def trajectory_system(trajectory, name="trajectory"):
+    """Wrap a `Trajectory` as a static `control.NonlinearIOSystem`.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+    name : str, default "trajectory"
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        No inputs, no states; outputs ``theta_d[0..1]``, ``dtheta_d[0..1]``,
+        ``ddtheta_d[0..1]``.  The `Trajectory` is ``.trajectory``.
+    """
+    if not isinstance(trajectory, Trajectory):
+        raise TypeError(f"trajectory must be a Trajectory, got {trajectory!r}")
+    if hasattr(trajectory, "_at"):
+        def output(t, x, u, params):
+            return np.array(trajectory._at(t))
+    else:
+        def output(t, x, u, params):
+            return trajectory.evaluate(t).reshape(6)
+    sys = NonlinearIOSystem(None, output, inputs=0, outputs=list(_OUTPUTS),
+                            name=name)
+    sys.trajectory = trajectory
+    return sys
+
+
+def paper_trajectory(name="trajectory"):
+    r"""The desired trajectory of eq (25), with exact derivatives.
+
+    .. math::
+
+        \theta_{d1} = \tfrac{\pi}{4} - \tfrac76 e^{-3t/2} + \tfrac{7}{19}
+        e^{-2t}, \qquad
+        \theta_{d2} = \tfrac{\pi}{6} - \tfrac76 e^{-3t/2} + \tfrac{7}{11}
+        e^{-2t}
+
+    Parameters
+    ----------
+    name : str, default "trajectory"
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Static; outputs ``theta_d[i]``, ``dtheta_d[i]``, ``ddtheta_d[i]``.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> traj = tlfm.paper_trajectory()
+    >>> traj.trajectory.final_value().round(4)
+    array([0.7854, 0.5236])
+    """
+    traj = ExponentialTrajectory(
+        constants=[math.pi / 4, math.pi / 6],
+        amplitudes=[[-7 / 6, 7 / 19], [-7 / 6, 7 / 11]],
+        rates=[[-1.5, -2.0], [-1.5, -2.0]])
+    return trajectory_system(traj, name=name)
+
+
+def rest_to_rest_trajectory(start, stop, duration, t0=0.0, name="trajectory"):
+    """A quintic rest-to-rest move of both joints.
+
+    Parameters
+    ----------
+    start, stop : array_like, shape (2,)
+        Initial and final joint angles [rad].
+    duration : float
+        Move time [s], > 0.
+    t0 : float, default 0
+        Start time [s].
+    name : str, default "trajectory"
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+    """
+    return trajectory_system(QuinticTrajectory(start, stop, duration, t0),
+                             name=name)
+
+
+def custom_trajectory(position, velocity, acceleration, final=None,
+                      name="trajectory"):
+    """A trajectory block from user callables (see `CallableTrajectory`).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+    """
+    return trajectory_system(
+        CallableTrajectory(position, velocity, acceleration, final), name=name)

@@ -1,0 +1,113 @@
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from tlfm import TABLE2, TLFMParameters
+
+
+def test_paper_reads_table2_as_documented():
+    p = TLFMParameters.paper()
+    # EI from the static tip stiffness of a cantilever seen as a root rotation:
+    # tip force F, tip deflection w = F L^3 / (3 EI), root torque F L,
+    # angle w / L  ->  Ks = F L / (w / L) = 3 EI / L.
+    for Ks, L, EI in ((22.0, 0.201, p.EI1), (2.5, 0.201, p.EI2)):
+        F = 1.0
+        w = F * L ** 3 / (3 * EI)
+        assert F * L / (w / L) == pytest.approx(Ks, rel=1e-12)
+    assert (p.Jh1, p.Jh2) == (TABLE2["Jeq1"], TABLE2["Jeq2"])
+    assert (p.mh2, p.Jp, p.Mp) == (0.0, 0.0, 0.145)
+    assert 0 < p.zeta < 0.05
+    assert (p.Beq1, p.Beq2) == (4.0, 1.5)
+
+
+def test_link_masses_and_lengths_agree_with_table2_arm_inertias():
+    # Jarm_i = m_i L_i^2 / 3 for a uniform rod about its end: link 1 agrees
+    # within 1.1 %, link 2 within 0.02 %.
+    for i, tol in ((1, 0.011), (2, 2e-4)):
+        m, L = TABLE2[f"m{i}"], TABLE2[f"L{i}"]
+        assert m * L ** 2 / 3 == pytest.approx(TABLE2[f"Jarm{i}"], rel=tol)
+    assert 0.15268 * 0.201 ** 2 / 3 / 0.002035 - 1 > 0.009  # the 1 % is real
+
+
+def test_payload_option_and_replace():
+    p = TLFMParameters.paper(payload=0.3)
+    assert p.Mp == 0.3
+    q = dataclasses.replace(p, EI2=0.2)
+    assert q.EI2 == 0.2 and q.Mp == 0.3 and p.EI2 != 0.2
+    assert p.replace(Mp=0.1).Mp == 0.1
+
+
+def test_as_dict_round_trip():
+    p = TLFMParameters.paper().replace(Jp=1e-4)
+    d = p.as_dict()
+    assert list(d) == list(TLFMParameters.field_names())
+    assert all(isinstance(v, float) for v in d.values())
+    assert TLFMParameters.from_dict(d) == p
+    # Unknown keys (other blocks' params in an interconnect) are ignored.
+    assert TLFMParameters.from_dict({**d, "c1": 3.0}) == p
+    assert TLFMParameters.from_dict({"Mp": 0.2}, base=p).Mp == 0.2
+
+
+def test_frozen():
+    p = TLFMParameters.paper()
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        p.Mp = 1.0
+
+
+POSITIVE = ["L1", "L2", "m1", "m2", "EI1", "EI2", "Kg1", "Kg2", "Rm1", "Rm2"]
+NONNEGATIVE = ["Jh1", "Jh2", "mh2", "Mp", "Jp", "Beq1", "Beq2", "Km1", "Km2",
+               "Kt1", "Kt2"]
+EFFICIENCY = ["eta_g1", "eta_g2", "eta_m1", "eta_m2"]
+
+
+def test_every_field_is_validated():
+    covered = set(POSITIVE) | set(NONNEGATIVE) | set(EFFICIENCY) | {"zeta"}
+    assert covered == set(TLFMParameters.field_names())
+
+
+@pytest.mark.parametrize("name", TLFMParameters.field_names())
+@pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf])
+def test_non_finite_fields_raise_naming_the_field(name, value):
+    with pytest.raises(ValueError, match=rf"^{name} must be finite"):
+        TLFMParameters(**{name: value})
+
+
+@pytest.mark.parametrize("name", POSITIVE)
+@pytest.mark.parametrize("value", [0.0, -1.0])
+def test_positive_fields(name, value):
+    with pytest.raises(ValueError, match=rf"^{name} must be > 0, got {value}"):
+        TLFMParameters(**{name: value})
+
+
+@pytest.mark.parametrize("name", NONNEGATIVE)
+def test_nonnegative_fields(name):
+    assert getattr(TLFMParameters(**{name: 0.0}), name) == 0.0
+    with pytest.raises(ValueError, match=rf"^{name} must be >= 0, got -0.5"):
+        TLFMParameters(**{name: -0.5})
+
+
+@pytest.mark.parametrize("name", EFFICIENCY)
+@pytest.mark.parametrize("value", [0.0, 1.2])
+def test_efficiencies(name, value):
+    with pytest.raises(ValueError, match=rf"^{name} must be"):
+        TLFMParameters(**{name: value})
+
+
+@pytest.mark.parametrize("value", [-0.01, 1.0, 2.0])
+def test_zeta_range(value):
+    with pytest.raises(ValueError, match=r"^zeta must be"):
+        TLFMParameters(zeta=value)
+    assert TLFMParameters(zeta=0.0).zeta == 0.0
+
+
+@pytest.mark.parametrize("value", ["0.2", None, True, [0.2]])
+def test_non_numbers_raise_type_error(value):
+    with pytest.raises(TypeError, match=r"^Mp must be a real number"):
+        TLFMParameters(Mp=value)
+
+
+def test_numpy_scalars_are_accepted_as_floats():
+    p = TLFMParameters(Mp=np.float32(0.25), L1=np.int64(1))
+    assert type(p.Mp) is float and p.L1 == 1.0
