@@ -116,15 +116,31 @@ class BacksteppingLaw:
         """
         if terms is None:
             terms = self.model._mass_and_forces(x)
-        errors, accel = self._commanded(x, reference, terms)
+        errors, accel = self.commanded_accelerations(x, reference, terms)
         N, g = terms
         tau = _matvec(N[..., :2, :], accel) + g[..., :2]
         e = errors[..., :4]
         return tau, errors[..., :2], errors[..., 2:4], 0.5 * (e * e).sum(-1)
 
-    def _commanded(self, x, reference, terms):
-        """Errors (e1, e2, w) and the accelerations (w, ddelta) the law asks of
-        the nominal model, given its ``(N, g)`` at ``x``."""
+    def commanded_accelerations(self, x, reference, terms):
+        r"""The errors and the accelerations the law imposes on its model.
+
+        Parameters
+        ----------
+        x : ndarray, shape (..., 2 nq)
+        reference : array_like, shape (..., 6)
+        terms : tuple of ndarray
+            ``(N, g)`` of the nominal model at ``x``.
+
+        Returns
+        -------
+        errors : ndarray, shape (..., 6)
+            :math:`(e_1, e_2, w)`, with :math:`w = \dot u + e_1 + c_2 e_2`.
+        accelerations : ndarray, shape (..., nq)
+            :math:`(w, \ddot\delta)`: a plant equal to the nominal model
+            accelerates exactly so under the law's torque (computed torque),
+            which `FusedClosedLoop` uses to skip a solve.
+        """
         N, g = terms
         errors = reference @ self._G_reference + x @ self._G_state
         w = errors[..., 4:]

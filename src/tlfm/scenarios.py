@@ -117,6 +117,16 @@ def _interconnect(plant, controller, trajectory, disturbance, noise, name):
 class FusedClosedLoop(NonlinearIOSystem):
     """The loop of `closed_loop` as one system (same ports as the interconnect).
 
+    A controller can be fused if it carries a ``law`` attribute: a callable
+    ``law(x, reference, terms=None) -> (tau, e1, e2, V)`` evaluating the
+    control law at the plant state ``x`` and the reference ``(theta_d,
+    dtheta_d, ddtheta_d)``, with an attribute ``model`` (the `TLFMModel` it
+    uses, or None).  When ``law.model`` is the plant's model and the state is
+    not corrupted by noise, the loop passes the plant's ``terms = (N, g)`` to
+    the law, and, if the law also has ``commanded_accelerations`` (exact
+    computed-torque laws such as `BacksteppingLaw`), takes the plant's
+    accelerations from it.
+
     Attributes
     ----------
     plant, controller, trajectory, disturbance, noise
@@ -131,6 +141,7 @@ class FusedClosedLoop(NonlinearIOSystem):
         self.trajectory, self.disturbance, self.noise = trajectory, disturbance, noise
         self.progress, self.progress_span, self._next_report = None, 1.0, 0.0
         self._law = controller.law
+        self._commanded = getattr(self._law, "commanded_accelerations", None)
         self._reference = trajectory.trajectory._at
         self._dist = None if disturbance is None else disturbance.signal.at
         self._nq = plant.nstates // 2
@@ -157,10 +168,10 @@ class FusedClosedLoop(NonlinearIOSystem):
         # The controller may reuse the plant's N and g when its nominal model
         # is the same model and it reads the true state.
         if model is not self._last_model:
-            nominal = self._law.model
-            self._last_shared = self._noisy is None and (
+            nominal = getattr(self._law, "model", None)
+            self._last_shared = (self._noisy is None and nominal is not None and (
                 model is nominal or (model.params == nominal.params
-                                     and model.same_basis(nominal)))
+                                     and model.same_basis(nominal))))
             self._last_model = model
         return self._last_shared
 
@@ -184,13 +195,18 @@ class FusedClosedLoop(NonlinearIOSystem):
         terms = model._mass_and_forces(x)
         tau_d = self._tau_d(t, u)
         if self._shares_terms(model):
-            # Plant and controller share the model and the state: the plant
-            # accelerates exactly as the law commands (computed torque), so
-            # N^-1 (b tau - g) need not be formed; only a disturbance adds.
-            qdd = self._law._commanded(x, reference, terms)[1]
-            if tau_d[0] or tau_d[1]:
-                qdd = qdd + model._accelerations_from(terms[0], 0.0 * terms[1],
-                                                      tau_d)
+            if self._commanded is not None:
+                # The nominal model is the plant and reads the true state:
+                # the plant accelerates exactly as the law commands (computed
+                # torque), so N^-1 (b tau - g) need not be formed; only a
+                # disturbance adds to it.
+                qdd = self._commanded(x, reference, terms)[1]
+                if tau_d[0] or tau_d[1]:
+                    qdd = qdd + model._accelerations_from(terms[0], 0.0 * terms[1],
+                                                          tau_d)
+            else:
+                tau = self._law(x, reference, terms)[0]
+                qdd = model._accelerations_from(*terms, tau + tau_d)
         else:
             tau = self._law(self._measured(t, x), reference)[0]
             qdd = model._accelerations_from(*terms, tau + tau_d)
