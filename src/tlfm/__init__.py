@@ -1,5 +1,6 @@
 """tlfm: the planar two-link flexible manipulator for python-control."""
 
+from . import metrics
 from .controllers import BacksteppingLaw, backstepping_controller
 from .model import TLFMModel
 from .modes import ModeShapes, mode_shapes

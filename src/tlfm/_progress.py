@@ -1,0 +1,51 @@
+"""A minimal terminal progress bar (no dependency)."""
+
+from __future__ import annotations
+
+import time
+
+__all__ = ["ProgressBar"]
+
+
+class ProgressBar:
+    """Progress of one task on a text stream.
+
+    On a terminal the bar is redrawn in place; on any other stream only the
+    final line is written (so logs stay readable).  With ``stream=None``
+    nothing is written.
+
+    Parameters
+    ----------
+    label : str
+    stream : file or None
+    width : int, default 30
+    """
+
+    def __init__(self, label, stream=None, width=30):
+        self.label, self.stream, self.width = label, stream, width
+        self._tty = bool(stream is not None and getattr(stream, "isatty", lambda: False)())
+        self._start = time.perf_counter()
+        self._shown = -1
+
+    def update(self, fraction):
+        """Show ``fraction`` (0 to 1) of the task done."""
+        if not self._tty:
+            return
+        percent = int(100 * min(max(fraction, 0.0), 1.0))
+        if percent == self._shown:
+            return
+        self._shown = percent
+        filled = self.width * percent // 100
+        bar = "#" * filled + "." * (self.width - filled)
+        self.stream.write(f"\r{self.label} [{bar}] {percent:3d}%")
+        self.stream.flush()
+
+    def close(self, note=""):
+        """Finish the line, with the elapsed time."""
+        if self.stream is None:
+            return
+        elapsed = time.perf_counter() - self._start
+        bar = "#" * self.width
+        prefix = "\r" if self._tty else ""
+        self.stream.write(f"{prefix}{self.label} [{bar}] 100%  {elapsed:.1f} s{note}\n")
+        self.stream.flush()

@@ -1,0 +1,399 @@
+r"""The paper's Section 4 reproduced: two runs, five figures, the claims checked.
+
+`reproduce_paper` (the ``tlfm reproduce`` command) simulates the paper
+scenario (eqs 25-27, Table 2) with tight tolerances twice:
+
+``table2``
+    Table 2 as read by `TLFMParameters.paper`;
+``no_joint_damping``
+    the same arm with the joint damping ``Beq1 = Beq2 = 0``, which is what
+    the paper's torque figure implies.
+
+It writes ``fig2`` ... ``fig6`` and ``metrics.json``, and prints the paper's
+claims with the measured values.  Every number comes from the runs; the
+explanations attached to failed claims are computed from them too.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import tempfile
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import expm
+
+from ._progress import ProgressBar
+from .metrics import max_abs_after, settling_time, signal
+from .scenarios import PaperScenario, paper_scenario
+
+__all__ = ["PaperRun", "run_paper_variant", "paper_metrics", "paper_claims",
+           "reproduce_paper", "VARIANTS", "RTOL", "ATOL"]
+
+#: Solver tolerances of the reproduction: the paper's ode45 defaults (1e-3,
+#: 1e-6) cannot resolve the 1e-12 errors it reports.
+RTOL, ATOL = 1e-8, 1e-10
+
+#: The two arms simulated: Table 2 as read, and without joint damping.
+VARIANTS = {
+    "table2": {},
+    "no_joint_damping": {"Beq1": 0.0, "Beq2": 0.0},
+}
+
+#: Time from which the tracking claim requires a small error [s].
+TRACKING_TIME = 2.0
+#: Band of the settling and tracking criteria, as a fraction of travel.
+BAND = 0.02
+
+
+@dataclass(frozen=True)
+class PaperRun:
+    """One simulated variant of the paper scenario.
+
+    Attributes
+    ----------
+    name : str
+    scenario : PaperScenario
+        The scenario simulated (its ``params`` are the arm of this run).
+    response : control.TimeResponseData
+    t : ndarray, shape (T,)
+    theta, theta_d, dtheta, e1, tau, y_tip : ndarray, shape (2, T)
+    delta : ndarray, shape (2 n_modes, T)
+    """
+
+    name: str
+    scenario: PaperScenario
+    response: object
+    t: np.ndarray
+    theta: np.ndarray
+    theta_d: np.ndarray
+    dtheta: np.ndarray
+    e1: np.ndarray
+    tau: np.ndarray
+    y_tip: np.ndarray
+    delta: np.ndarray
+
+
+def run_paper_variant(name, scenario=None, step=1e-3, progress=None):
+    """Simulate one variant of `VARIANTS` with `RTOL` and `ATOL`.
+
+    Parameters
+    ----------
+    name : str
+        A key of `VARIANTS`.
+    scenario : PaperScenario, optional
+        Base scenario; `paper_scenario` if None.  The variant's parameter
+        changes apply to it (to the plant and the nominal model alike).
+    step : float, default 1e-3
+        Output sampling [s].
+    progress : callable, optional
+        ``progress(fraction)`` while the solver runs.
+
+    Returns
+    -------
+    PaperRun
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not a variant.
+    RuntimeError
+        If the integration fails.
+    """
+    if name not in VARIANTS:
+        raise ValueError(f"name must be one of {', '.join(map(repr, VARIANTS))}; "
+                         f"got {name!r}")
+    base = paper_scenario() if scenario is None else scenario
+    if not isinstance(base, PaperScenario):
+        raise TypeError(f"scenario must be a PaperScenario, got {base!r}")
+    run_scenario = base.replace(params=base.params.replace(**VARIANTS[name]))
+    response = run_scenario.simulate(rtol=RTOL, atol=ATOL, step=step,
+                                     progress=progress)
+    return PaperRun(
+        name=name, scenario=run_scenario, response=response,
+        t=np.asarray(response.time), theta=signal(response, "theta"),
+        theta_d=signal(response, "theta_d"), dtheta=signal(response, "dtheta"),
+        e1=signal(response, "e1"), tau=signal(response, "tau"),
+        y_tip=signal(response, "y_tip"), delta=signal(response, "delta"))
+
+
+def _finite_or_none(values):
+    return [None if not math.isfinite(v) else float(v) for v in np.ravel(values)]
+
+
+def paper_metrics(run):
+    """The metrics of one run, as written to ``metrics.json``.
+
+    Errors are :math:`\\theta_d - \\theta` [rad]; the settling time is the
+    time after which each joint stays within 2 % of its travel from its final
+    value (None if it never does within the record).
+
+    Parameters
+    ----------
+    run : PaperRun
+
+    Returns
+    -------
+    dict
+    """
+    scenario = run.scenario
+    final = scenario.trajectory.trajectory.final_value()
+    initial = scenario.initial_state[:2]
+    return {
+        "t_final": float(run.t[-1]),
+        "max_abs_error_after_2s": max_abs_after(run.t, run.e1, TRACKING_TIME).tolist(),
+        "final_abs_error": np.abs(run.e1[:, -1]).tolist(),
+        "settling_time_2pct": _finite_or_none(
+            settling_time(run.t, run.theta, final, initial, BAND)),
+        "max_abs_delta": np.abs(run.delta).max(axis=1).tolist(),
+        "max_abs_tip_deflection": np.abs(run.y_tip).max(axis=1).tolist(),
+        "tau_min": run.tau.min(axis=1).tolist(),
+        "tau_max": run.tau.max(axis=1).tolist(),
+        "parameters": {k: v for k, v in scenario.params.as_dict().items()
+                       if k in ("Beq1", "Beq2", "Mp", "EI1", "EI2", "zeta")},
+    }
+
+
+def _error_dynamics(scenario):
+    # (e1, e2)' = [[-c1, I], [-I, -c2]] (e1, e2) for the nominal plant.
+    I = np.eye(2)
+    return np.block([[-scenario.c1, I], [-I, -scenario.c2]])
+
+
+def _closed_form_final_error(run):
+    """|e1(t_final)| predicted by the linear error dynamics from t = 0."""
+    s = run.scenario
+    ref = s.trajectory.trajectory.evaluate(0.0)
+    e1 = ref[0] - s.initial_state[:2]
+    e2 = ref[1] + s.c1 @ e1 - s.initial_state[s.initial_state.size // 2:][:2]
+    err = expm(_error_dynamics(s) * run.t[-1]) @ np.concatenate([e1, e2])
+    return np.abs(err[:2])
+
+
+def paper_claims(run, metrics=None):
+    """The claims of the paper's Section 4 against one run.
+
+    Parameters
+    ----------
+    run : PaperRun
+    metrics : dict, optional
+        `paper_metrics` of the run (computed if None).
+
+    Returns
+    -------
+    list of dict
+        Each with ``claim``, ``paper``, ``measured``, ``holds`` and
+        ``explanation`` (why it holds or fails, from the run's numbers).
+    """
+    m = paper_metrics(run) if metrics is None else metrics
+    s = run.scenario
+    p = s.params
+    travel = np.abs(s.trajectory.trajectory.final_value() - s.initial_state[:2])
+    n = s.n_modes
+    claims = []
+
+    # 1. Tracking within 2 s (Fig. 2).
+    track = settling_time(run.t, run.e1, 0.0, travel, BAND)
+    tracked = bool(np.all(np.isfinite(track)) and np.all(track <= TRACKING_TIME))
+    slowest = (-np.linalg.eigvals(_error_dynamics(s)).real).min()
+    claims.append({
+        "claim": "joint tracking is achieved within 2 s (|theta_d - theta| within "
+                 "2 % of each link's travel from 2 s on)",
+        "paper": TRACKING_TIME,
+        "measured": _finite_or_none(track),
+        "holds": tracked,
+        "explanation": (
+            f"the error enters the 2 % band at {_fmt(track)} s; the nominal error "
+            f"dynamics decay at least as fast as exp(-{slowest:.3g} t)"),
+    })
+
+    # 2-3. Steady-state errors (Fig. 3): the paper writes "mm" for an angle.
+    predicted = _closed_form_final_error(run)
+    for i, claimed in ((0, 1e-5), (1, 1e-12)):
+        measured = m["final_abs_error"][i]
+        holds = measured <= claimed
+        floor = np.finfo(float).eps * abs(run.theta[i, -1])
+        why = (f"the closed-form error dynamics predict {predicted[i]:.2g} rad at "
+               f"t = {run.t[-1]:g} s")
+        if predicted[i] < floor:
+            why += (f", below the rounding floor eps |theta| = {floor:.2g} rad "
+                    "that the measurement sits on")
+        claims.append({
+            "claim": f"steady-state tracking error of joint {i + 1} is {claimed:g} "
+                     "(the paper says 'mm' for an angle; read as rad)",
+            "paper": claimed,
+            "measured": measured,
+            "holds": bool(holds),
+            "explanation": ("measured at t_final; " + why) if holds else (
+                f"the final error {measured:.2g} rad exceeds {claimed:g}: " + why),
+        })
+
+    # 4. Second modes within 1e-3 (Fig. 4).
+    second = [m["max_abs_delta"][link * n + 1] for link in range(2)] if n >= 2 else []
+    holds = bool(second) and max(second) <= 1e-3
+    claims.append({
+        "claim": "the second modes of both links stay within 1e-3 (the paper says "
+                 "rad; modal coordinates here are in m)",
+        "paper": 1e-3,
+        "measured": second,
+        "holds": holds,
+        "explanation": (f"max |delta_i2| = {_fmt(second)} m" if second
+                        else "the model has one mode per link"),
+    })
+
+    # 5. Torques within [-0.5, 0.5] N m (Fig. 6).
+    peak = max(max(np.abs(m["tau_min"])), max(np.abs(m["tau_max"])))
+    holds = peak <= 0.5
+    joint, k = np.unravel_index(np.argmax(np.abs(run.tau)), run.tau.shape)
+    beq = (p.Beq1, p.Beq2)[joint]
+    damping_now = beq * run.dtheta[joint, k]
+    damping_max = np.abs(np.array([[p.Beq1], [p.Beq2]]) * run.dtheta).max(axis=1)
+    inertial = _reduced_inertia(run, k) @ np.gradient(run.dtheta, run.t, axis=1)[:, k]
+    why = (f"peak |tau_{joint + 1}| = {peak:.3g} N m at t = {run.t[k]:.3g} s, where "
+           f"joint damping Beq{joint + 1} dtheta_{joint + 1} = {damping_now:.3g} N m "
+           f"(up to {damping_max[0]:.3g} and {damping_max[1]:.3g} N m over the run, "
+           f"Beq = {p.Beq1:g}, {p.Beq2:g} N m s/rad), accelerating the arm "
+           f"(A ddtheta of eq 10) {inertial[joint]:.3g} N m and the links' elastic "
+           f"and velocity coupling (C) the remaining "
+           f"{run.tau[joint, k] - damping_now - inertial[joint]:.3g} N m")
+    if not holds and max(p.Beq1, p.Beq2) > 0:
+        why += "; the no_joint_damping run shows what the claim assumed"
+    claims.append({
+        "claim": "the control torques stay within [-0.5, 0.5] N m",
+        "paper": [-0.5, 0.5],
+        "measured": [min(m["tau_min"]), max(m["tau_max"])],
+        "holds": bool(holds),
+        "explanation": why,
+    })
+    return claims
+
+
+def _reduced_inertia(run, k):
+    """A = N11 - N12 N22^-1 N21 of eq (10) at sample ``k`` of a run."""
+    model = run.scenario.plant().model
+    nq = model.nq
+    N = model.mass_matrix(np.asarray(run.response.states)[:nq, k])
+    return N[:2, :2] - N[:2, 2:] @ np.linalg.solve(N[2:, 2:], N[2:, :2])
+
+
+def _fmt(values):
+    return ", ".join(f"{v:.3g}" for v in np.ravel(values))
+
+
+def _atomic_write(path, write):
+    """Write through ``write(tmp_path)`` then rename over ``path``."""
+    directory = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix=".tmp-",
+                               suffix=os.path.splitext(path)[1])
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def claims_table(results):
+    """The claims of all runs as a text table.
+
+    Parameters
+    ----------
+    results : dict
+        ``{run name: metrics with "claims"}`` as in ``metrics.json``.
+
+    Returns
+    -------
+    str
+    """
+    lines = []
+    for name, metrics in results.items():
+        lines.append(f"{name}:")
+        for c in metrics["claims"]:
+            verdict = "holds" if c["holds"] else "FAILS"
+            lines.append(f"  [{verdict:5}] {c['claim']}")
+            lines.append(f"          paper {c['paper']}, measured "
+                         f"{_json_value(c['measured'])}")
+            lines.append(f"          {c['explanation']}")
+    return "\n".join(lines)
+
+
+def _json_value(value):
+    if isinstance(value, list):
+        return "[" + ", ".join(_json_value(v) for v in value) + "]"
+    if value is None:
+        return "not settled"
+    return f"{value:.3g}" if isinstance(value, float) else str(value)
+
+
+def reproduce_paper(out="tlfm-reproduce", fmt="png", step=1e-3, scenario=None,
+                    stream=None):
+    """Run both variants, write ``fig2`` ... ``fig6`` and ``metrics.json``.
+
+    Parameters
+    ----------
+    out : str or path, default "tlfm-reproduce"
+        Output directory (created if needed).
+    fmt : {"png", "pdf", "svg"}, default "png"
+        Figure format.
+    step : float, default 1e-3
+        Output sampling [s].
+    scenario : PaperScenario, optional
+        Base scenario (`paper_scenario` if None).
+    stream : file, optional
+        Where to print progress and the claims table (nothing if None).
+
+    Returns
+    -------
+    dict
+        The content of ``metrics.json``.
+
+    Raises
+    ------
+    ValueError
+        If ``fmt`` is not supported.
+    RuntimeError
+        If an integration fails (nothing is written then).
+    """
+    from .plotting.paper import plot_paper_figures
+
+    if fmt not in ("png", "pdf", "svg"):
+        raise ValueError(f"fmt must be 'png', 'pdf' or 'svg'; got {fmt!r}")
+    runs = []
+    for name in VARIANTS:
+        bar = ProgressBar(f"{name:<17}", stream=stream)
+        runs.append(run_paper_variant(name, scenario, step, progress=bar.update))
+        bar.close()
+    results = {}
+    for run in runs:
+        metrics = paper_metrics(run)
+        metrics["claims"] = paper_claims(run, metrics)
+        results[run.name] = metrics
+    os.makedirs(out, exist_ok=True)
+    figures = plot_paper_figures(runs)
+    for name, fig in figures.items():
+        _atomic_write(os.path.join(out, f"{name}.{fmt}"),
+                      lambda tmp, fig=fig: fig.savefig(tmp, format=fmt, dpi=150))
+    import matplotlib.pyplot as plt
+    for fig in figures.values():
+        plt.close(fig)
+
+    def write_json(tmp):
+        with open(tmp, "w", encoding="utf-8") as fh:
+            json.dump(results, fh, indent=2, allow_nan=False)
+            fh.write("\n")
+
+    _atomic_write(os.path.join(out, "metrics.json"), write_json)
+    if stream is not None:
+        print(claims_table(results), file=stream)
+        print(f"wrote {', '.join(sorted(figures))} ({fmt}) and metrics.json to "
+              f"{os.path.abspath(out)}", file=stream)
+    return results
+
+
+if __name__ == "__main__":  # pragma: no cover
+    reproduce_paper(stream=sys.stdout)
