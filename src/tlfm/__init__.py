@@ -1,5 +1,20 @@
 """tlfm: the planar two-link flexible manipulator for python-control."""
 
+from .analysis import (
+    GramianReport,
+    ModalAnalysis,
+    TrajectoryLinearization,
+    TransferPair,
+    controllability,
+    frequency_map,
+    gramian,
+    linearize,
+    linearize_along,
+    modal_analysis,
+    observability,
+    operating_point,
+    transfer_pair,
+)
 from .controllers import BacksteppingLaw, backstepping_controller
 from .model import TLFMModel
 from .modes import ModeShapes, mode_shapes
@@ -18,25 +33,38 @@ from .trajectories import (
 __all__ = [
     "BacksteppingLaw",
     "FusedClosedLoop",
+    "GramianReport",
+    "ModalAnalysis",
     "ModeShapes",
     "PaperScenario",
     "TABLE2",
     "TLFMModel",
     "TLFMParameters",
     "TLFMPlant",
+    "TrajectoryLinearization",
+    "TransferPair",
     "UncertaintyBound",
     "backstepping_controller",
     "closed_loop",
+    "controllability",
     "custom_trajectory",
     "disturbance",
     "fit_uncertainty_bound",
+    "frequency_map",
+    "gramian",
+    "linearize",
+    "linearize_along",
     "measurement_noise",
+    "modal_analysis",
     "mode_shapes",
     "model_uncertainty",
+    "observability",
+    "operating_point",
     "paper_scenario",
     "paper_trajectory",
     "plant",
     "rest_to_rest_trajectory",
     "trajectory_system",
+    "transfer_pair",
 ]
 __version__ = "0.1.0"

@@ -54,7 +54,7 @@ def _solve_columns(A, b, what):
         d = At[j, j].copy()
         for k in range(j):
             d -= L[j][k] * L[j][k]
-        if not np.all(d > 0):
+        if not np.all(d.real > 0):          # real part: complex-step input
             raise np.linalg.LinAlgError(f"{what} is not positive definite")
         d = np.sqrt(d)
         L[j][j] = d
