@@ -578,3 +578,72 @@ def test_linear_model_tracks_a_small_motion_and_departs_from_a_large_one(arm):
     error, deviation = _linear_and_nonlinear(arm, 3.0)
     assert np.abs(deviation[1]).max() > 0.5
     assert np.all(error[2:4] > 0.2) and error[5] > 1.0
+
+
+# ----------------------------------------------------------------------
+# What the command line and the figures show
+# ----------------------------------------------------------------------
+def test_info_reports_modes_and_zeros_at_the_final_configuration(paper_params, arm):
+    from tlfm.cli import info_text
+    text = info_text(paper_params)
+    section = text[text.index("paper's final configuration"):]
+    modes = tlfm.modal_analysis(arm, np.pi / 6, hubs="free")
+    for f, zeta in zip(modes.frequency, modes.damping):
+        assert f"{f:.3f}" in section and f"{zeta:.4f}" in section
+    op = tlfm.operating_point(arm, (np.pi / 4, np.pi / 6))
+    lines = section.splitlines()
+    for joint in (0, 1):
+        line = next(s for s in lines if s.strip().startswith(f"joint {joint + 1}:"))
+        slowest = tlfm.transfer_pair(arm, op, joint).nonminimum_phase_zeros[0]
+        assert f"tip {slowest.real:.4g}" in line
+        assert line.endswith("joint angle none")
+
+
+def test_figures_draw_the_computed_numbers(arm):
+    import matplotlib.pyplot as plt
+    from tlfm.plotting import (plot_bode_collocated_vs_tip, plot_frequency_map,
+                               plot_mode_shapes, plot_pole_zero)
+    op = tlfm.operating_point(arm, (np.pi / 4, np.pi / 6))
+    pairs = [tlfm.transfer_pair(arm, op, j) for j in (0, 1)]
+    omega = np.logspace(0, 3, 50)
+    fig = plot_bode_collocated_vs_tip(pairs, omega)
+    magnitude = fig.axes[0].lines[1].get_ydata()
+    np.testing.assert_allclose(magnitude, np.abs(pairs[0].tip(1j * omega)).ravel(), rtol=1e-12)
+    np.testing.assert_allclose(fig.axes[0].lines[1].get_xdata(), omega / (2 * np.pi))
+    fig = plot_pole_zero(pairs)
+    tip_zeros = fig.axes[1].lines[2]
+    np.testing.assert_allclose(tip_zeros.get_xdata(), pairs[1].tip_zeros.real)
+    fmap = tlfm.frequency_map(arm, theta2=np.linspace(-1, 1, 5))
+    fig = plot_frequency_map(fmap)
+    drawn = [line.get_ydata() for line in fig.axes[0].lines if len(line.get_ydata()) == 5]
+    np.testing.assert_allclose(drawn[0], fmap["free"].frequency[:, 0])
+    modes = tlfm.modal_analysis(arm, [0.0, np.pi / 6])
+    fig = plot_mode_shapes(modes, index=1)
+    assert len([ax for ax in fig.axes if ax.get_visible()]) == 4
+    plt.close("all")
+    with pytest.raises(TypeError, match="pairs"):
+        plot_pole_zero([modes])
+    with pytest.raises(TypeError, match="fmap"):
+        plot_frequency_map(modes)
+
+
+def test_sensor_reports_for_a_given_linear_system(arm):
+    lin = tlfm.linearize(arm, tlfm.operating_point(arm, (0.0, 0.4)))
+    reports = tlfm.observability(lin, sensors=["theta", "y_tip[1]"])
+    report = reports["sensors"]
+    assert report.signals == ("theta[0]", "theta[1]", "y_tip[1]")
+    assert report.full_rank and report.horizon == tlfm.analysis.DEFAULT_HORIZON
+    # Without the joint-2 encoder nothing sees joint 2's angle (its column
+    # of A vanishes): a pole at 0 is lost, whatever the tips show.
+    for sensors in (["theta[0]"], ["theta[0]", "y_tip"]):
+        report = tlfm.observability(lin, sensors={"s": sensors})["s"]
+        assert report.rank == 11
+        np.testing.assert_allclose(report.weak_modes, [0.0], atol=1e-9)
+    one_torque = tlfm.controllability(lin, inputs="tau[1]")
+    assert one_torque.signals == ("tau[1]",)
+    with pytest.raises(ValueError, match="op"):
+        tlfm.observability(lin, op=tlfm.operating_point(arm))
+    with pytest.raises(ValueError, match="sensor 'camera'"):
+        tlfm.observability(arm, sensors=["camera"])
+    with pytest.raises(TypeError, match="system"):
+        tlfm.controllability("arm")

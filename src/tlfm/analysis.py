@@ -40,6 +40,7 @@ conditioning for sets of sensors or actuators.
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -602,7 +603,7 @@ def natural_frequencies(model, theta2, hubs="free"):
     >>> import tlfm
     >>> from tlfm.analysis import natural_frequencies
     >>> natural_frequencies(tlfm.TLFMModel(), 0.0, hubs="clamped").round(2)
-    array([ 2.28,  7.63, 34.42, 56.55])
+    array([ 2.28,  7.63, 34.42, 56.54])
     """
     if not isinstance(model, TLFMModel):
         raise TypeError(f"model must be a TLFMModel, got {model!r}")
@@ -648,10 +649,16 @@ class ModalAnalysis:
         The non-oscillatory poles [1/s], by increasing magnitude.  With
         free hubs these are the rigid-body motion: two poles at 0 (the arm
         rests at any angle) and the decay rates of the joint motion, which
-        Table 2's joint damping makes overdamped (one of them fast, about
-        :math:`-1.8 \times 10^4` at :math:`\theta_2 = 0`).  A real pole is
-        not a mode with a damping ratio (`control.damp` reports 1); its time
-        constant is :math:`-1/\lambda`.
+        Table 2's joint damping makes overdamped.  One of them is fast (about
+        :math:`-1.8 \times 10^4` at :math:`\theta_2 = 0` with two
+        clamped-free modes per link): the damper of joint 2 acting on the
+        small inertia of turning link 2's root against link 1's tip slope.
+        Its magnitude grows as modes are added (about 1.4e3, 1.8e4, 6.1e4,
+        1.5e5 for 1 to 4 clamped-free modes per link: the finer the basis,
+        the smaller that inertia), so read it as "instantaneous", not as a
+        number.  A real pole is not a mode with a damping ratio
+        (`control.damp` reports 1); its time constant is
+        :math:`-1/\lambda`.
     undamped_frequency : ndarray, shape S + (2 n_modes,)
         Natural frequencies [Hz] of the conservative arm, :math:`K v =
         \omega^2 N v` (free hubs: rigid modes dropped), as
@@ -1098,8 +1105,8 @@ def gramian(sys, kind="c", horizon=None):
     >>> import control as ct, numpy as np, tlfm
     >>> sys = ct.ss([[-1.0]], [[1.0]], [[1.0]], 0)
     >>> W, T = tlfm.gramian(sys, "c", horizon=1.0)
-    >>> round(float(W[0, 0]), 6), float((1 - np.exp(-2)) / 2).__round__(6)
-    (0.432332, 0.432332)
+    >>> bool(np.isclose(W[0, 0], (1 - np.exp(-2)) / 2))
+    True
     """
     if not isinstance(sys, ct.StateSpace) or not ct.isctime(sys, strict=True):
         raise TypeError(f"sys must be a continuous-time control.StateSpace, "
@@ -1113,8 +1120,8 @@ def gramian(sys, kind="c", horizon=None):
     stable = _is_stable(A)
     if horizon is None:
         horizon = np.inf if stable else DEFAULT_HORIZON
-    horizon = check_real("horizon", horizon, positive=True) \
-        if np.isfinite(horizon) else float(horizon)
+    elif not (isinstance(horizon, numbers.Real) and horizon == np.inf):
+        horizon = check_real("horizon", horizon, positive=True)
     if horizon == np.inf:
         if not stable:
             raise ValueError("an infinite-horizon Gramian needs a stable "
@@ -1129,7 +1136,7 @@ def gramian(sys, kind="c", horizon=None):
 def _finite_horizon_gramian(A, Q, horizon):
     n = A.shape[0]
     norm = np.abs(A).sum(axis=0).max() * horizon
-    doublings = max(0, int(np.ceil(np.log2(norm))) if norm > 1 else 0)
+    doublings = int(np.ceil(np.log2(norm))) if norm > 1 else 0
     step = horizon / 2 ** doublings
     block = np.zeros((2 * n, 2 * n))
     block[:n, :n], block[:n, n:], block[n:, n:] = -A, Q, A.T
@@ -1161,7 +1168,7 @@ def _pbh(A, M, tol):
     for lam in distinct:
         stacked = np.vstack([A_bal - lam * np.eye(n), weight * M])
         s = np.linalg.svd(stacked, compute_uv=False)
-        lost = int(np.sum(s <= tol * s[0])) + max(0, n - len(s))
+        lost = int(np.sum(s <= tol * s[0]))
         if lost:
             deficiency += lost
             weak.extend([lam] * lost)

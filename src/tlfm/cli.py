@@ -8,10 +8,17 @@ import sys
 import numpy as np
 
 from . import __version__
-from .analysis import natural_frequencies
+from .analysis import (
+    PAPER_FINAL_THETA,
+    modal_analysis,
+    natural_frequencies,
+    operating_point,
+    transfer_pair,
+)
 from .model import TLFMModel
 from .modes import MODE_SHAPE_KINDS
 from .parameters import FIELD_INFO, TLFMParameters
+from .plant import plant
 
 __all__ = ["main"]
 
@@ -51,7 +58,45 @@ def info_text(params, n_modes=2, mode_shapes="clamped-free"):
     text += [f"Natural frequencies [Hz] of the linearised arm, {n_modes} "
              f"{mode_shapes} modes per link (no damping, no torque):", "",
              _format_table(("joints", "mode", "theta2 = 0", "theta2 = pi/2"), freq_rows)]
+    text += ["", *_final_configuration_text(params, n_modes, mode_shapes)]
     return "\n".join(text)
+
+
+def _complex_text(z):
+    if z.imag == 0:
+        return f"{z.real:.4g}"
+    return f"{z.real:.4g} +/- {abs(z.imag):.4g}j"
+
+
+def _final_configuration_text(params, n_modes, mode_shapes):
+    """Modes with damping and tip zeros at the paper's final configuration."""
+    arm = plant(params, n_modes=n_modes, mode_shapes=mode_shapes)
+    theta2 = PAPER_FINAL_THETA[1]
+    rows, real_poles = [], {}
+    for hubs in ("free", "clamped"):
+        modes = modal_analysis(arm, theta2, hubs=hubs)
+        rows += [(f"{hubs} joints", k + 1, f"{f:.3f}", f"{z:.4f}")
+                 for k, (f, z) in enumerate(zip(modes.frequency, modes.damping))]
+        real_poles[hubs] = modes.real_poles
+    op = operating_point(arm, theta=PAPER_FINAL_THETA)
+    zero_lines = []
+    for joint in (0, 1):
+        pair = transfer_pair(arm, op, joint)
+        tip = [_complex_text(z) for z in pair.nonminimum_phase_zeros if z.imag >= 0]
+        collocated = pair.collocated_zeros[pair.collocated_zeros.real > 0]
+        joint_text = ", ".join(_complex_text(z) for z in collocated if z.imag >= 0)
+        zero_lines.append(f"  joint {joint + 1}: tip {', '.join(tip) or 'none'}; "
+                          f"joint angle {joint_text or 'none'}")
+    poles = ", ".join(f"{p:.4g}" for p in real_poles["free"])
+    return [
+        "Linearised arm with its damping at the paper's final configuration "
+        "theta = (pi/4, pi/6):", "",
+        _format_table(("joints", "mode", "frequency [Hz]", "damping ratio"), rows),
+        "", f"Real poles of the free arm [1/s] (rigid-body motion, overdamped "
+        f"by the joint damping): {poles}", "",
+        "Right-half-plane zeros [1/s] of the transfer functions from tau_i to "
+        "the tip angle theta_i + y_tip_i and to the joint angle theta_i:",
+        *zero_lines]
 
 
 def _cmd_info(args):

@@ -1,5 +1,17 @@
 """Figures, one module per topic (all return matplotlib figures)."""
 
+from .analysis import (
+    plot_bode_collocated_vs_tip,
+    plot_frequency_map,
+    plot_mode_shapes,
+    plot_pole_zero,
+)
 from .paper import plot_paper_figures
 
-__all__ = ["plot_paper_figures"]
+__all__ = [
+    "plot_bode_collocated_vs_tip",
+    "plot_frequency_map",
+    "plot_mode_shapes",
+    "plot_paper_figures",
+    "plot_pole_zero",
+]
