@@ -47,7 +47,6 @@ import numpy as np
 import scipy.linalg as sla
 import control as ct
 
-from ._names import indexed
 from ._validation import as_float_array, check_choice, check_positive_int, check_real
 from .model import TLFMModel
 from .parameters import TLFMParameters
@@ -182,7 +181,7 @@ def operating_point(plant, theta=(0.0, 0.0), tau_d=(0.0, 0.0), params=None):
     >>> arm = tlfm.plant()
     >>> op = tlfm.operating_point(arm, theta=(0.5, 0.3), tau_d=(0.1, 0.0))
     >>> op.inputs.round(3).tolist()
-    [-0.1, -0.0, 0.1, 0.0]
+    [-0.1, 0.0, 0.1, 0.0]
     """
     _check_plant(plant)
     theta = _joint_vector("theta", theta)
@@ -195,7 +194,7 @@ def operating_point(plant, theta=(0.0, 0.0), tau_d=(0.0, 0.0), params=None):
     system = np.hstack([K[:, 2:], -b])
     z = np.linalg.solve(system, b @ tau_d - K[:, :2] @ theta)
     states = np.concatenate([theta, z[:nq - 2], np.zeros(nq)])
-    inputs = np.concatenate([z[nq - 2:], tau_d])
+    inputs = np.concatenate([z[nq - 2:] + 0.0, tau_d])   # + 0.0: no -0.0
     outputs = plant._output(0.0, states, inputs, values)
     return ct.OperatingPoint(states, inputs, outputs)
 
@@ -393,8 +392,8 @@ def linearize(plant, op=None, outputs=None, *, inputs=None, params=None,
     model = plant._models(_plant_params(plant, params))
     at_rest = _is_equilibrium(model, x, u)
     if method == "equilibrium" and not at_rest:
-        raise ValueError("method='equilibrium' needs a point at rest with "
-                         "K q = b (tau + tau_d); got states "
+        raise ValueError("op must be an equilibrium (at rest, with K q = b "
+                         "(tau + tau_d)) for method='equilibrium'; got states "
                          f"{x.tolist()} and inputs {u.tolist()}")
     if method == "complex-step" or not at_rest:
         A, B = _complex_step_jacobian(model, x[None], u[None])
