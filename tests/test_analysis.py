@@ -216,6 +216,11 @@ def test_linearize_names_and_selection(arm):
     np.testing.assert_array_equal(lin.C, full.C[[0, 1, 13]])
     np.testing.assert_array_equal(lin.B, full.B[:, :2])
     assert full.name == "tlfm$linearized"
+    # Parameter overrides as in control.linearize: a heavier payload.
+    heavy = tlfm.linearize(arm, op, params={"Mp": 0.3})
+    other = tlfm.linearize(tlfm.plant(arm.model.params.replace(Mp=0.3)), op)
+    np.testing.assert_allclose(heavy.A, other.A, rtol=1e-12, atol=1e-9)
+    assert _rel(heavy.A, full.A) > 0.01
     with pytest.raises(ValueError, match="output 'y_tipp'"):
         tlfm.linearize(arm, op, outputs="y_tipp")
     with pytest.raises(ValueError, match="method"):

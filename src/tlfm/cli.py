@@ -120,7 +120,8 @@ def build_parser():
     parser.add_argument("--version", action="version", version=f"tlfm {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    info = sub.add_parser("info", help="parameters and natural frequencies")
+    info = sub.add_parser("info", help="parameters, natural frequencies, and the "
+                          "modes and tip zeros at the final configuration")
     info.add_argument("--payload", type=float, default=0.145,
                       help="payload mass Mp [kg] (default 0.145)")
     info.add_argument("--n-modes", type=int, default=2, help="modes per link")
