@@ -251,17 +251,22 @@ def test_linearize_along_a_trajectory(arm):
 
 
 def test_linearize_along_a_closed_loop(arm):
+    # The fused loop names the plant states as the plant does; python-control's
+    # interconnect prefixes them with the plant's name.  Both are found, and
+    # tau comes from the controller's outputs.
     scenario = tlfm.paper_scenario()
-    loop = scenario.closed_loop()
     T = np.linspace(0, 0.02, 5)
-    resp = ct.input_output_response(loop, T, 0.0, scenario.initial_state,
-                                    solve_ivp_method="LSODA")
-    ltv = tlfm.linearize_along(arm, resp)
-    tau = resp.outputs[list(resp.output_labels).index("tau[0]")]
     k = 3
-    u = np.r_[tau[k], resp.outputs[list(resp.output_labels).index("tau[1]"), k], 0, 0]
-    ref = tlfm.linearize(arm, (resp.states[:12, k], u))
-    assert _rel(ltv.A[k], ref.A) < 1e-12
+    for fused in (True, False):
+        loop = scenario.closed_loop(fused=fused)
+        resp = ct.input_output_response(loop, T, 0.0, scenario.initial_state,
+                                        solve_ivp_method="LSODA")
+        ltv = tlfm.linearize_along(arm, resp)
+        labels = list(resp.output_labels)
+        u = np.r_[resp.outputs[labels.index("tau[0]"), k],
+                  resp.outputs[labels.index("tau[1]"), k], 0, 0]
+        ref = tlfm.linearize(arm, (resp.states[:12, k], u))
+        assert _rel(ltv.A[k], ref.A) < 1e-12
     with pytest.raises(ValueError, match="tau"):
         tlfm.linearize_along(arm, ct.input_output_response(
             ct.ss(-np.eye(12), np.zeros((12, 1)), np.eye(12), 0,
