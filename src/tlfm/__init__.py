@@ -1,10 +1,18 @@
 """tlfm: the planar two-link flexible manipulator for python-control."""
 
 from .controllers import BacksteppingLaw, backstepping_controller
+from .estimation import KalmanEstimator, Sensors, kalman_estimator, sensors
 from .model import TLFMModel
 from .modes import ModeShapes, mode_shapes
+from .output_feedback import (
+    OutputFeedbackLoop,
+    OutputFeedbackScenario,
+    output_feedback_loop,
+    paper_output_feedback,
+)
 from .parameters import TABLE2, TLFMParameters
 from .plant import TLFMPlant, plant
+from .sampled import SampledSystem, sampled
 from .scenarios import FusedClosedLoop, PaperScenario, closed_loop, paper_scenario
 from .signals import disturbance, measurement_noise
 from .uncertainty import UncertaintyBound, fit_uncertainty_bound, model_uncertainty
@@ -18,8 +26,13 @@ from .trajectories import (
 __all__ = [
     "BacksteppingLaw",
     "FusedClosedLoop",
+    "KalmanEstimator",
     "ModeShapes",
+    "OutputFeedbackLoop",
+    "OutputFeedbackScenario",
     "PaperScenario",
+    "SampledSystem",
+    "Sensors",
     "TABLE2",
     "TLFMModel",
     "TLFMParameters",
@@ -30,13 +43,18 @@ __all__ = [
     "custom_trajectory",
     "disturbance",
     "fit_uncertainty_bound",
+    "kalman_estimator",
     "measurement_noise",
     "mode_shapes",
     "model_uncertainty",
+    "output_feedback_loop",
+    "paper_output_feedback",
     "paper_scenario",
     "paper_trajectory",
     "plant",
     "rest_to_rest_trajectory",
+    "sampled",
+    "sensors",
     "trajectory_system",
 ]
 __version__ = "0.1.0"

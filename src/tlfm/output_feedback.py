@@ -1,0 +1,630 @@
+r"""The sampled-data output-feedback loop: the arm as a lab runs it.
+
+A continuous arm, sensors sampled at a fixed rate, a Kalman filter and the
+backstepping law fed with the filtered state, all at the same rate::
+
+    trajectory ──theta_d, dtheta_d, ddtheta_d──────────────────┐
+                                                               ▼
+    [disturbance] ─tau_d─► arm (ZOH) ─x─► sensors ─y─► estimator ─x̂─► controller ─tau─┐
+                           ▲                           ▲                              │
+                           └───────────────────────────┴──────────────────────────────┘
+
+At sample :math:`k`: the sensors read :math:`y_k` from the arm's state
+:math:`x(t_k)`; the estimator corrects to :math:`\hat x_{k|k}`; the law
+computes :math:`\tau_k` from :math:`\hat x_{k|k}` and the reference; the
+torque is held while the arm is integrated to :math:`t_{k+1}` (RK4,
+`tlfm.sampled`) and the estimator predicts :math:`\hat x_{k+1|k}` with
+:math:`\tau_k`.  A disturbance block acts on the continuous arm (it is
+evaluated at the integrator's stage times, not held).
+
+`output_feedback_loop` returns this loop either as the python-control
+interconnection of the sampled blocks or *fused* into one discrete-time
+system with the same ports, which evaluates each block once per sample and
+shares the filter's mass matrix with the controller (the test suite checks
+that both give the same trajectories).  `paper_output_feedback` sets up the
+paper's scenario in output feedback.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import control as ct
+from control import NonlinearIOSystem
+
+from ._names import indexed, state_names
+from ._validation import as_float_array, check_positive_int, check_real
+from .estimation import (KalmanEstimator, Sensors, _equilibrium_jacobians,
+                         kalman_estimator, sensors as make_sensors)
+from .plant import TLFMPlant
+from .sampled import rk4, rk4_substeps, sampled
+from .scenarios import PaperScenario, paper_scenario
+
+__all__ = [
+    "output_feedback_loop",
+    "OutputFeedbackLoop",
+    "paper_output_feedback",
+    "OutputFeedbackScenario",
+    "arm_substeps",
+]
+
+_REFERENCE = indexed("theta_d", 2) + indexed("dtheta_d", 2) + indexed("ddtheta_d", 2)
+
+
+def arm_substeps(model, dt):
+    r"""RK4 substeps per sample that keep the arm's fastest mode stable.
+
+    The spectral radius of the arm linearised at rest is largest with the
+    elbow straight or folded; it is taken over elbow angles in
+    :math:`[0, \pi]` and passed to `tlfm.sampled.rk4_substeps`.
+
+    Parameters
+    ----------
+    model : TLFMModel
+    dt : float
+        Sample time [s].
+
+    Returns
+    -------
+    int
+        8 for the paper's arm at 1 kHz (spectral radius
+        :math:`1.76\times10^4` s⁻¹).
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> from tlfm.output_feedback import arm_substeps
+    >>> arm_substeps(tlfm.TLFMModel(), 1e-3)
+    8
+    """
+    radius = 0.0
+    for theta2 in np.linspace(0.0, np.pi, 13):
+        A, _ = _equilibrium_jacobians(model, np.array([0.0, theta2]))
+        radius = max(radius, float(np.abs(np.linalg.eigvals(A)).max()))
+    return rk4_substeps(dt, radius)
+
+
+def _check_blocks(plant, controller, trajectory, estimator, sensors, disturbance):
+    if not isinstance(plant, ct.NonlinearIOSystem) or plant.isdtime(strict=True):
+        raise TypeError(f"plant must be a continuous python-control system, got "
+                        f"{plant!r}")
+    if not isinstance(estimator, KalmanEstimator):
+        raise TypeError("estimator must come from tlfm.kalman_estimator, got "
+                        f"{estimator!r}")
+    if not isinstance(sensors, Sensors):
+        raise TypeError(f"sensors must come from tlfm.sensors, got {sensors!r}")
+    if list(estimator.input_labels[:sensors.noutputs]) != list(sensors.output_labels):
+        raise ValueError(f"estimator reads {estimator.input_labels}, but the "
+                         f"sensors output {sensors.output_labels}")
+    states = list(plant.state_labels)
+    if list(sensors.input_labels) != states:
+        raise ValueError(f"sensors read {sensors.input_labels}, but the plant "
+                         f"state is {states}")
+    wanted = _REFERENCE + states
+    if list(controller.input_labels) != wanted:
+        raise ValueError(f"controller inputs must be {wanted}, got "
+                         f"{controller.input_labels}")
+    if "tau[0]" not in controller.output_labels:
+        raise ValueError("controller must output tau[0], tau[1]; got "
+                         f"{controller.output_labels}")
+    if any(s not in trajectory.output_labels for s in _REFERENCE):
+        raise ValueError(f"trajectory must output {_REFERENCE}, got "
+                         f"{trajectory.output_labels}")
+    if disturbance is not None and list(disturbance.output_labels) != indexed("tau_d", 2):
+        raise ValueError("disturbance must output tau_d[0], tau_d[1]; got "
+                         f"{disturbance.output_labels}")
+    if not math.isclose(estimator.dt, sensors.dt, rel_tol=1e-12):
+        raise ValueError(f"estimator dt={estimator.dt} differs from sensors "
+                         f"dt={sensors.dt}")
+
+
+def _disturbed_plant(plant, disturbance):
+    """The plant driven by the disturbance block, as one continuous system."""
+    return ct.interconnect(
+        [plant, disturbance],
+        connections=[[f"{plant.name}.tau_d[{i}]", f"{disturbance.name}.tau_d[{i}]"]
+                     for i in range(2)],
+        inplist=[f"{plant.name}.tau[{i}]" for i in range(2)],
+        inputs=indexed("tau", 2),
+        outlist=[f"{plant.name}.{s}" for s in plant.output_labels]
+        + [f"{disturbance.name}.tau_d[{i}]" for i in range(2)],
+        outputs=list(plant.output_labels) + indexed("tau_d", 2),
+        name=plant.name + "_disturbed")
+
+
+def _outputs(plant, controller, trajectory, estimator, sensors, disturbance):
+    names = list(plant.output_labels)
+    if disturbance is not None:
+        names += indexed("tau_d", 2)
+    names += list(sensors.output_labels) + list(estimator.output_labels)
+    names += list(controller.output_labels) + list(trajectory.output_labels)
+    return names
+
+
+def _interconnect(plant, controller, trajectory, estimator, sensors, dt,
+                  substeps, disturbance, name):
+    arm_c = plant if disturbance is None else _disturbed_plant(plant, disturbance)
+    arm = sampled(arm_c, dt, substeps, name="arm")
+    ctrl = sampled(controller, dt, name="controller")
+    traj = sampled(trajectory, dt, name="trajectory")
+    blocks = [arm, sensors, estimator, ctrl, traj]
+    states = list(plant.state_labels)
+    conn = [[f"{sensors.name}.{s}", f"arm.{s}"] for s in states]
+    conn += [[f"{estimator.name}.{s}", f"{sensors.name}.{s}"]
+             for s in sensors.output_labels]
+    conn += [[f"controller.{s}", f"trajectory.{s}"] for s in _REFERENCE]
+    hats = state_names(plant.nstates // 4, "_hat")
+    conn += [[f"controller.{s}", f"{estimator.name}.{h}"]
+             for s, h in zip(states, hats)]
+    for i in range(2):
+        conn += [[f"arm.tau[{i}]", f"controller.tau[{i}]"],
+                 [f"{estimator.name}.tau[{i}]", f"controller.tau[{i}]"]]
+    inplist, inputs = [], []
+    if disturbance is None:
+        inplist = [f"arm.tau_d[{i}]" for i in range(2)]
+        inputs = indexed("tau_d", 2)
+    outlist = []
+    for sys in blocks:
+        outlist += [f"{sys.name}.{s}" for s in sys.output_labels]
+    outputs = _outputs(plant, controller, trajectory, estimator, sensors,
+                       disturbance)
+    return ct.interconnect(blocks, connections=conn, inplist=inplist,
+                           inputs=inputs, outlist=outlist, outputs=outputs,
+                           dt=dt, name=name)
+
+
+class OutputFeedbackLoop(NonlinearIOSystem):
+    """The loop of `output_feedback_loop` as one discrete-time system.
+
+    Same states, inputs, outputs and parameters as the interconnect of the
+    sampled blocks; each sample evaluates the sensors, the filter, the law
+    and the trajectory once.  When the controller's model is the filter's
+    (an ``"ekf"`` on the nominal arm), the law reuses the mass matrix and
+    forces the filter evaluates for its Jacobian.
+
+    Attributes
+    ----------
+    plant, controller, trajectory, estimator, sensors, disturbance
+        The blocks it was built from.
+    substeps : int
+        RK4 substeps of the arm per sample.
+    progress : callable or None
+        If set, called as ``progress(t)`` at most every 1 % of
+        ``progress_span`` seconds.
+    """
+
+    def __init__(self, plant, controller, trajectory, estimator, sensors, dt,
+                 substeps, disturbance, name):
+        self.plant, self.controller, self.trajectory = plant, controller, trajectory
+        self.estimator, self.sensors, self.disturbance = estimator, sensors, disturbance
+        self.substeps = substeps
+        self.progress, self.progress_span, self._next_report = None, 1.0, 0.0
+        self._h = dt / substeps
+        self._arm_rhs = self._arm_function(plant, disturbance)
+        self._law = controller.law
+        self._reference = trajectory.trajectory._at
+        self._np = plant.nstates
+        self._n = estimator.nstates
+        self._nx = 2 * estimator.model.nq
+        law_model = getattr(self._law, "model", None)
+        em = estimator.model
+        self._share = (estimator.kind == "ekf" and law_model is not None
+                       and law_model.params == em.params and law_model.same_basis(em))
+        self._key, self._step = None, None
+        super().__init__(
+            self._update, self._output,
+            inputs=indexed("tau_d", 2) if disturbance is None else 0,
+            outputs=_outputs(plant, controller, trajectory, estimator, sensors,
+                             disturbance),
+            states=list(plant.state_labels) + list(estimator.state_labels),
+            params=dict(plant.params), dt=dt, name=name)
+
+    @staticmethod
+    def _arm_function(plant, disturbance):
+        # The plant's right-hand side with the model resolved once per
+        # sample (rk4 passes it where the parameters go); the same floating
+        # point operations as TLFMPlant's update.
+        nq = plant.model.nq
+        if disturbance is None:
+            def rhs(t, x, u, model):
+                return np.concatenate((x[nq:], model._accelerations(x, u[:2] + u[2:])))
+        else:
+            force = disturbance.signal.at
+
+            def rhs(t, x, u, model):
+                return np.concatenate((x[nq:], model._accelerations(x, u + force(t))))
+        return rhs
+
+    def initial_state(self, plant_state):
+        """The loop's state from the arm's initial state and the filter's.
+
+        Parameters
+        ----------
+        plant_state : array_like, shape (2 nq,)
+
+        Returns
+        -------
+        ndarray
+        """
+        x0 = as_float_array("plant_state", plant_state, trailing=(self._np,))
+        return np.concatenate((x0, self.estimator.initial_state))
+
+    def _sample(self, t, x, u):
+        # Everything that happens at the sampling instant t, once.
+        key = (t, x.tobytes(), u.tobytes())
+        if key == self._key:
+            return self._step
+        if self.progress is not None and t >= self._next_report:
+            self._next_report = t + 0.01 * self.progress_span
+            self.progress(t)
+        n, nx, np_ = self._n, self._nx, self._np
+        est = self.estimator
+        y = self.sensors.sample(t, x[:np_])
+        xe = x[np_:np_ + nx]
+        Pe = x[np_ + nx:np_ + n].reshape(nx, nx)
+        xhat, P = est.correct(xe, Pe, y)
+        reference = self._reference(t)
+        terms = None
+        if self._share:
+            terms = est.jacobian_terms(xhat)
+            tau, e1, e2, V = self._law(xhat, np.array(reference),
+                                       (terms[2][0], terms[3][0]))
+        else:
+            tau, e1, e2, V = self._law(xhat, np.array(reference))
+        self._key = key
+        self._step = (y, xhat, P, reference, tau, e1, e2, V, terms)
+        return self._step
+
+    def _update(self, t, x, u, params):
+        y, xhat, P, reference, tau, e1, e2, V, terms = self._sample(t, x, u)
+        arm_u = tau if self.disturbance is not None else np.concatenate((tau, u))
+        x_arm = rk4(self._arm_rhs, t, x[:self._np], arm_u,
+                    self.plant._models(params), self._h, self.substeps)
+        if not np.isfinite(x_arm).all():
+            raise RuntimeError(
+                f"{self.name}: RK4 integration of the arm diverged over the "
+                f"sample starting at t={t:g} (substeps={self.substeps}); "
+                "increase substeps")
+        xn, Pn = self.estimator.predict(xhat, P, tau, terms)
+        return np.concatenate((x_arm, xn, Pn.ravel()))
+
+    def _rhs(self, t, x, u):
+        return self._update(t, x, u, self._current_params)
+
+    def _output(self, t, x, u, params):
+        y, xhat, P, reference, tau, e1, e2, V, _ = self._sample(t, x, u)
+        xp = x[:self._np]
+        if self.disturbance is None:
+            parts = [self.plant.outfcn(t, xp, np.concatenate((tau, u)), params)]
+        else:
+            tau_d = self.disturbance.signal.at(t)
+            parts = [self.plant.outfcn(t, xp, np.concatenate((tau, tau_d)), params),
+                     tau_d]
+        std = np.sqrt(np.clip(np.diag(P), 0.0, None))
+        parts += [y, xhat, std, tau, e1, e2, [V], reference]
+        return np.concatenate(parts)
+
+    def _out(self, t, x, u):
+        return self._output(t, x, u, self._current_params)
+
+
+def _fusable(plant, controller, trajectory, disturbance):
+    return (isinstance(plant, TLFMPlant) and hasattr(controller, "law")
+            and list(controller.output_labels) == indexed("tau", 2) + indexed(
+                "e1", 2) + indexed("e2", 2) + ["V"]
+            and hasattr(getattr(trajectory, "trajectory", None), "_at")
+            and (disturbance is None or hasattr(disturbance, "signal")))
+
+
+def output_feedback_loop(plant, controller, trajectory, estimator, sensors=None,
+                         dt=None, *, disturbance=None, substeps=None,
+                         name="output_feedback", fused=None):
+    r"""The sampled-data output-feedback tracking loop.
+
+    .. math::
+
+        y_k = s(x(t_k)), \quad
+        \hat x_{k|k} = \kappa(\hat x_{k|k-1}, y_k), \quad
+        \tau_k = \mu(\hat x_{k|k}, r(t_k)), \quad
+        \dot x = f(x, \tau_k + \tau_d) \ \text{on}\ [t_k, t_{k+1})
+
+    with sensors :math:`s`, the filter's correction :math:`\kappa`, the
+    control law :math:`\mu` and the reference :math:`r`.
+
+    Parameters
+    ----------
+    plant : TLFMPlant or control.NonlinearIOSystem
+        The continuous arm (true parameters).
+    controller : control.NonlinearIOSystem
+        A static law on the plant state, e.g. `backstepping_controller`; it
+        is fed ``theta_hat[i]``, ... in place of ``theta[i]``, ...
+    trajectory : control.NonlinearIOSystem
+        E.g. `paper_trajectory`.
+    estimator : KalmanEstimator
+        From `kalman_estimator` (its ``dt`` is the loop's).
+    sensors : Sensors, optional
+        Default ``estimator.sensors``.
+    dt : float, optional
+        Sample time [s]; must equal the estimator's if given.
+    disturbance : control.NonlinearIOSystem, optional
+        A `disturbance` block acting on the continuous arm.  Without one,
+        ``tau_d[i]`` are the loop's inputs (held over each sample).
+    substeps : int, optional
+        RK4 substeps of the arm per sample; default `arm_substeps` (the
+        fewest that keep the arm's stiff joint mode stable, with margin).
+    name : str, default "output_feedback"
+    fused : bool, optional
+        Return an `OutputFeedbackLoop` (True), the `control.interconnect` of
+        the sampled blocks (False), or decide (None: fused when the blocks
+        are this package's).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Discrete-time (``dt`` set), with ports
+
+        * inputs: ``tau_d[i]`` when there is no disturbance block, else
+          none;
+        * states: the plant's, then the estimator's (``theta_prior[i]``,
+          ..., ``P[i,j]``); ``loop.initial_state(x0)`` (fused) or
+          ``np.r_[x0, estimator.initial_state]`` starts them;
+        * outputs: the plant's (true state, ``y_tip[i]``, ``p_tip[i]``),
+          ``tau_d[i]`` with a disturbance block, the measurements, the
+          estimator's (``theta_hat[i]``, ..., ``theta_std[i]``, ...), the
+          controller's (``tau[i]``, ``e1[i]``, ``e2[i]``, ``V``: errors of
+          the estimate) and the reference;
+        * params: the plant's.
+
+    Raises
+    ------
+    ValueError
+        If the blocks' signals or sample times do not match, or
+        ``fused=True`` for blocks that cannot be fused.
+
+    Examples
+    --------
+    >>> import numpy as np, control as ct, tlfm
+    >>> s = tlfm.sensors(dt=1e-3)
+    >>> est = tlfm.kalman_estimator(None, 1e-3, s, Qn=[1e-4, 1e-4])
+    >>> loop = tlfm.output_feedback_loop(tlfm.plant(), tlfm.backstepping_controller(),
+    ...                                  tlfm.paper_trajectory(), est)
+    >>> loop.dt, loop.input_labels
+    (0.001, ['tau_d[0]', 'tau_d[1]'])
+    >>> T = np.arange(0, 0.02, 1e-3)
+    >>> r = ct.input_output_response(loop, T, 0, loop.initial_state(np.zeros(12)))
+    >>> r.outputs.shape[1]
+    20
+    """
+    sensors = estimator.sensors if sensors is None else sensors
+    _check_blocks(plant, controller, trajectory, estimator, sensors, disturbance)
+    if dt is not None and not math.isclose(check_real("dt", dt, positive=True),
+                                           estimator.dt, rel_tol=1e-12):
+        raise ValueError(f"dt={dt!r} differs from the estimator's dt={estimator.dt!r}")
+    dt = estimator.dt
+    if substeps is None:
+        model = getattr(plant, "model", None) or estimator.model
+        substeps = arm_substeps(model, dt)
+    substeps = check_positive_int("substeps", substeps)
+    can_fuse = _fusable(plant, controller, trajectory, disturbance)
+    if fused is None:
+        fused = can_fuse
+    elif fused and not can_fuse:
+        raise ValueError("fused=True needs this package's plant, a controller "
+                         "with a law, a trajectory block and a disturbance "
+                         "block; use fused=False")
+    if not isinstance(name, str):
+        raise TypeError(f"name must be a string, got {name!r}")
+    if fused:
+        return OutputFeedbackLoop(plant, controller, trajectory, estimator,
+                                  sensors, dt, substeps, disturbance, name)
+    return _interconnect(plant, controller, trajectory, estimator, sensors, dt,
+                         substeps, disturbance, name)
+
+
+# ----------------------------------------------------------------------
+# The paper's scenario in output feedback
+# ----------------------------------------------------------------------
+@dataclass(frozen=True)
+class OutputFeedbackScenario:
+    r"""The paper's simulation (Section 4) run in sampled-data output feedback.
+
+    The arm, trajectory and gains are those of `PaperScenario`; the law is
+    fed with a Kalman filter's estimate from encoders and strain gauges
+    sampled at ``1 / dt``.  The filter starts from the straight arm at rest
+    at the encoders' zero, so its initial modal estimate is wrong (the arm
+    starts with :math:`\delta_{12} = \delta_{22} = 10^{-4}` m, eq 26).
+
+    Parameters
+    ----------
+    scenario : PaperScenario, optional
+        Default `paper_scenario`.
+    kind : {"ekf", "kf"}, default "ekf"
+    sensor_kind : str, default "encoders+strain"
+        See `sensors`.
+    dt : float, default 1e-3
+        Sample time of sensors, filter and controller [s].
+    counts_per_revolution : int or None, default 4096
+    encoder_std, strain_std, position_std : float
+        Sensor noise, see `sensors` (defaults 0 rad, 2e-4 rad, 1e-3 m).
+    seed : int, default 0
+        Seed of the sensor noise.
+    Qn : array_like, default (1e-4, 1e-4)
+        Filter's covariance of the disturbance torque held over a sample
+        [N² m²]: (0.01 N m)², which covers the torque error of the held
+        input and of the filter's discretisation (the run itself has no
+        disturbance).
+    x0_hat : array_like, optional
+        Filter's initial prediction; zeros by default.
+    P0 : array_like, optional
+        Its covariance; `kalman_estimator`'s default.
+    configuration : array_like, optional
+        Where ``kind="kf"`` linearises; default the trajectory's final
+        angles (π/4, π/6).
+    substeps : int, optional
+        RK4 substeps of the arm per sample; `arm_substeps` by default.
+    disturbance : control.NonlinearIOSystem, optional
+        A `disturbance` block acting on the arm.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> run = tlfm.paper_output_feedback(scenario=tlfm.paper_scenario(t_final=0.05))
+    >>> resp = run.simulate()
+    >>> float(resp.time[-1])
+    0.05
+    """
+
+    scenario: PaperScenario = None
+    kind: str = "ekf"
+    sensor_kind: str = "encoders+strain"
+    dt: float = 1e-3
+    counts_per_revolution: int = 4096
+    encoder_std: float = 0.0
+    strain_std: float = 2e-4
+    position_std: float = 1e-3
+    seed: int = 0
+    Qn: object = (1e-4, 1e-4)
+    x0_hat: object = None
+    P0: object = None
+    configuration: object = None
+    substeps: int = None
+    disturbance: object = None
+
+    def __post_init__(self):
+        scenario = paper_scenario() if self.scenario is None else self.scenario
+        if not isinstance(scenario, PaperScenario):
+            raise TypeError(f"scenario must be a PaperScenario, got {scenario!r}")
+        object.__setattr__(self, "scenario", scenario)
+        object.__setattr__(self, "dt", check_real("dt", self.dt, positive=True))
+        # Build the filter once to validate every argument now.
+        self.estimator()
+
+    def replace(self, **changes):
+        """A copy with some fields changed.
+
+        Returns
+        -------
+        OutputFeedbackScenario
+        """
+        return dataclasses.replace(self, **changes)
+
+    def sensors(self):
+        """The sampled sensors on the true arm.
+
+        Returns
+        -------
+        Sensors
+        """
+        s = self.scenario
+        return make_sensors(s.params, self.sensor_kind, s.n_modes,
+                            mode_shapes=s.mode_shapes,
+                            counts_per_revolution=self.counts_per_revolution,
+                            encoder_std=self.encoder_std, strain_std=self.strain_std,
+                            position_std=self.position_std, dt=self.dt,
+                            seed=self.seed)
+
+    def estimator(self):
+        """The Kalman filter on the nominal arm.
+
+        Returns
+        -------
+        KalmanEstimator
+        """
+        s = self.scenario
+        configuration = self.configuration
+        if configuration is None and self.kind == "kf":
+            configuration = s.trajectory.trajectory.final_value()
+        return kalman_estimator(s.params, self.dt, self.sensors(), self.Qn,
+                                kind=self.kind, x0=self.x0_hat, P0=self.P0,
+                                n_modes=s.n_modes, configuration=configuration,
+                                mode_shapes=s.mode_shapes)
+
+    def loop(self, plant_params=None, fused=None):
+        """The sampled-data loop (see `output_feedback_loop`).
+
+        Parameters
+        ----------
+        plant_params : TLFMParameters, optional
+            The true arm, if it differs from the nominal one.
+        fused : bool, optional
+
+        Returns
+        -------
+        control.NonlinearIOSystem
+        """
+        s = self.scenario
+        return output_feedback_loop(s.plant(plant_params), s.controller(),
+                                    s.trajectory, self.estimator(),
+                                    disturbance=self.disturbance,
+                                    substeps=self.substeps, fused=fused)
+
+    def time_points(self):
+        """The sample instants from 0 to ``t_final``.
+
+        Returns
+        -------
+        ndarray
+        """
+        return self.dt * np.arange(int(round(self.scenario.t_final / self.dt)) + 1)
+
+    def initial_state(self, loop):
+        """The loop's initial state: eq (26) for the arm, then the filter's.
+
+        Returns
+        -------
+        ndarray
+        """
+        x0 = np.zeros(loop.nstates)
+        x_arm = self.scenario.initial_state
+        x0[:x_arm.size] = x_arm
+        est = loop.estimator if isinstance(loop, OutputFeedbackLoop) else None
+        if est is None:
+            est = self.estimator()
+        x0[x_arm.size:] = est.initial_state
+        return x0
+
+    def simulate(self, plant_params=None, *, progress=None, fused=None):
+        """Run the scenario with `control.input_output_response`.
+
+        Parameters
+        ----------
+        plant_params : TLFMParameters, optional
+            The true arm (the filter and the law keep the nominal one).
+        progress : callable, optional
+            ``progress(fraction)`` with the simulated fraction of
+            ``t_final`` (fused loops only).
+        fused : bool, optional
+
+        Returns
+        -------
+        control.TimeResponseData
+            At the sample instants; outputs as in `output_feedback_loop`.
+        """
+        loop = self.loop(plant_params, fused)
+        t_final = self.scenario.t_final
+        if progress is not None and isinstance(loop, OutputFeedbackLoop):
+            loop.progress = lambda t: progress(min(t / t_final, 1.0))
+            loop.progress_span = t_final
+        response = ct.input_output_response(loop, self.time_points(), 0.0,
+                                            self.initial_state(loop))
+        if progress is not None:
+            progress(1.0)
+        return response
+
+
+def paper_output_feedback(**kwargs):
+    """The paper's scenario in sampled-data output feedback.
+
+    Parameters
+    ----------
+    **kwargs
+        Fields of `OutputFeedbackScenario`.
+
+    Returns
+    -------
+    OutputFeedbackScenario
+    """
+    return OutputFeedbackScenario(**kwargs)

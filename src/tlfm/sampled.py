@@ -1,0 +1,272 @@
+r"""Continuous systems seen by a digital controller: zero-order hold sampling.
+
+python-control refuses to interconnect continuous-time and discrete-time
+systems.  `sampled` turns a continuous `control.NonlinearIOSystem` into a
+discrete-time one with the same signal names: the inputs are held constant
+over each sample (zero-order hold) and the state is integrated accurately
+across it, so the discrete system's states at :math:`t_k = k\,\Delta t` are
+the continuous system's.  With it the continuous arm can be interconnected
+with discrete-time estimators and controllers and simulated with
+`control.input_output_response`, as a lab runs it.
+
+Choosing ``substeps`` for ``method="rk4"``
+-----------------------------------------
+The classical Runge-Kutta method is stable for a real eigenvalue
+:math:`\lambda` of the Jacobian when :math:`h|\lambda| \le 2.785`, with
+:math:`h = \Delta t / \text{substeps}`.  Table 2's joint damping makes the
+arm stiff: with free joints its linearisation has a real eigenvalue near
+:math:`-1.8\times10^4\ \mathrm{s^{-1}}` (an overdamped motion of joint 2
+against link 1's tip slope, on a very small inertia), so at 1 kHz at least
+7 substeps are needed; `rk4_substeps` picks the smallest count that keeps
+:math:`h|\lambda|` under a margin (8 for the paper's arm at 1 kHz).  The
+oscillatory modes (up to about 360 rad/s) are then integrated with a
+local error of order :math:`(h\omega)^5 \approx 10^{-8}` per substep.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import control as ct
+from control import NonlinearIOSystem, StateSpace
+from scipy.integrate import solve_ivp
+
+from ._validation import check_choice, check_positive_int, check_real
+
+__all__ = ["sampled", "SampledSystem", "rk4", "rk4_substeps", "SAMPLING_METHODS"]
+
+SAMPLING_METHODS = ("rk4", "solve_ivp")
+
+#: Largest :math:`h|\lambda|` accepted by `rk4_substeps`; RK4's stability
+#: interval on the negative real axis ends at 2.785.
+RK4_STABILITY_MARGIN = 2.5
+
+
+def rk4_substeps(dt, spectral_radius, margin=RK4_STABILITY_MARGIN):
+    r"""Fewest RK4 substeps per sample that keep a fast mode stable.
+
+    Parameters
+    ----------
+    dt : float
+        Sample time [s].
+    spectral_radius : float
+        Largest :math:`|\lambda|` of the system's Jacobian [1/s].
+    margin : float, default 2.5
+        Largest accepted :math:`h|\lambda|` (RK4 is stable up to 2.785 on
+        the negative real axis).
+
+    Returns
+    -------
+    int
+        :math:`\lceil \Delta t\,\rho / \text{margin} \rceil`, at least 1.
+
+    Raises
+    ------
+    ValueError
+        If an argument is not positive (``spectral_radius`` may be 0).
+
+    Examples
+    --------
+    >>> from tlfm.sampled import rk4_substeps
+    >>> rk4_substeps(1e-3, 1.76e4)
+    8
+    """
+    dt = check_real("dt", dt, positive=True)
+    rho = check_real("spectral_radius", spectral_radius, nonnegative=True)
+    margin = check_real("margin", margin, positive=True, upper=2.785,
+                        upper_inclusive=True)
+    return max(1, math.ceil(dt * rho / margin))
+
+
+_RK4_WEIGHTS = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
+
+
+def rk4(f, t, x, u, params, h, steps):
+    """``steps`` classical Runge-Kutta steps of size ``h`` with ``u`` held.
+
+    Parameters
+    ----------
+    f : callable
+        ``f(t, x, u, params)``, the right-hand side.
+    t : float
+        Start time [s].
+    x : ndarray
+        Start state (not modified).
+    u, params
+        Passed to ``f``.
+    h : float
+        Step [s].
+    steps : int
+
+    Returns
+    -------
+    ndarray
+        The state at ``t + steps * h``.
+    """
+    half = 0.5 * h
+    weights = h * _RK4_WEIGHTS
+    k = np.empty((4, x.size))
+    for i in range(steps):
+        ti = t + i * h
+        k[0] = f(ti, x, u, params)
+        k[1] = f(ti + half, x + half * k[0], u, params)
+        k[2] = f(ti + half, x + half * k[1], u, params)
+        k[3] = f(ti + h, x + h * k[2], u, params)
+        x = x + weights @ k
+    return x
+
+
+class SampledSystem(NonlinearIOSystem):
+    """A continuous system under zero-order hold, as a discrete-time system.
+
+    Create it with `sampled`.
+
+    Attributes
+    ----------
+    system : control.NonlinearIOSystem
+        The continuous system.
+    substeps : int
+        RK4 steps per sample (``method="rk4"``).
+    method : str
+        ``"rk4"`` or ``"solve_ivp"``.
+    """
+
+    def __init__(self, system, dt, substeps, method, solve_ivp_method, rtol,
+                 atol, name):
+        self.system = system
+        self.substeps, self.method = substeps, method
+        self._solve_ivp_method, self._rtol, self._atol = solve_ivp_method, rtol, atol
+        self._f = system.updfcn
+        self._g = system.outfcn
+        self._h = dt / substeps
+        static = system.nstates == 0
+        if static:
+            update = None
+        elif method == "rk4":
+            update = self._rk4
+        else:
+            update = self._solve
+        super().__init__(
+            update, self._output, inputs=list(system.input_labels),
+            outputs=list(system.output_labels),
+            states=None if static else list(system.state_labels),
+            params=dict(system.params), dt=dt, name=name)
+
+    def _rk4(self, t, x, u, params):
+        try:
+            with np.errstate(over="ignore", invalid="ignore"):
+                x = rk4(self._f, t, x, u, params, self._h, self.substeps)
+            finite = np.isfinite(x).all()
+        except (np.linalg.LinAlgError, FloatingPointError):
+            # A diverging state ends up where the model cannot be evaluated.
+            finite = False
+        if not finite:
+            raise RuntimeError(
+                f"{self.name}: RK4 integration diverged over the sample "
+                f"starting at t={t:g} (substeps={self.substeps}); the system "
+                "is too stiff for this step, increase substeps")
+        return x
+
+    def _solve(self, t, x, u, params):
+        f = self._f
+        sol = solve_ivp(lambda s, xs: f(s, xs, u, params), (t, t + self.dt), x,
+                        method=self._solve_ivp_method, rtol=self._rtol,
+                        atol=self._atol)
+        if not sol.success:
+            raise RuntimeError(f"{self.name}: integration over the sample "
+                               f"starting at t={t:g} failed: {sol.message}")
+        return sol.y[:, -1]
+
+    def _output(self, t, x, u, params):
+        if self._g is None:
+            return x
+        return self._g(t, x, u, params)
+
+
+def sampled(sys, dt, substeps=10, method="rk4", *, solve_ivp_method="RK45",
+            rtol=1e-8, atol=1e-10, name=None):
+    r"""A continuous system under zero-order hold, as a discrete-time system.
+
+    The inputs are held over each sample and the state is integrated across
+    it:
+
+    .. math::
+
+        x_{k+1} = x_k + \int_{t_k}^{t_k + \Delta t}
+        f\big(t, x(t), u_k\big)\,dt, \qquad y_k = g(t_k, x_k, u_k).
+
+    A static system (no states) keeps its output function and gets the
+    timebase ``dt``, so that, e.g., a controller or a trajectory block can
+    be interconnected with sampled blocks.
+
+    Parameters
+    ----------
+    sys : control.NonlinearIOSystem or control.StateSpace
+        A continuous-time (``dt=0``) or timebase-free (``dt=None``) system.
+    dt : float
+        Sample time [s].
+    substeps : int, default 10
+        Classical RK4 steps per sample (``method="rk4"``).  Stiff systems
+        need enough of them for stability, see `rk4_substeps` and the module
+        notes (the paper's arm at 1 kHz needs at least 7).
+    method : {"rk4", "solve_ivp"}, default "rk4"
+        Fixed-step RK4 (fast, deterministic cost) or
+        `scipy.integrate.solve_ivp` restarted at every sample (adaptive,
+        tolerance-controlled).
+    solve_ivp_method : str, default "RK45"
+        The `scipy.integrate.solve_ivp` method (``method="solve_ivp"``).
+    rtol, atol : float, default 1e-8, 1e-10
+        Tolerances of ``method="solve_ivp"``.
+    name : str, optional
+        Default: the system's name with python-control's sampled-system
+        suffix (``"tlfm$sampled"``).
+
+    Returns
+    -------
+    SampledSystem
+        A discrete-time `control.NonlinearIOSystem` with ``dt`` set and the
+        same inputs, outputs, states and parameters as ``sys``.  Its update
+        raises RuntimeError if the integration fails or diverges.
+
+    Raises
+    ------
+    ValueError
+        If ``sys`` is already discrete-time, or an argument is invalid.
+    TypeError
+        If ``sys`` is not a python-control nonlinear or state-space system.
+
+    Examples
+    --------
+    >>> import control as ct, numpy as np, tlfm
+    >>> arm = tlfm.sampled(tlfm.plant(), dt=1e-3, substeps=8)
+    >>> arm.dt, arm.input_labels[:2]
+    (0.001, ['tau[0]', 'tau[1]'])
+    >>> T = np.arange(0, 0.05, 1e-3)
+    >>> U = np.zeros((4, T.size)); U[0] = 0.1
+    >>> resp = ct.input_output_response(arm, T, U)
+    >>> resp.states.shape
+    (12, 50)
+    """
+    if isinstance(sys, StateSpace):
+        sys = ct.nlsys(sys)
+    if not isinstance(sys, NonlinearIOSystem):
+        raise TypeError("sys must be a control.NonlinearIOSystem or "
+                        f"control.StateSpace, got {type(sys).__name__}")
+    if sys.isdtime(strict=True):
+        raise ValueError(f"sys must be continuous-time (dt=0 or None), got "
+                         f"dt={sys.dt!r}")
+    dt = check_real("dt", dt, positive=True)
+    substeps = check_positive_int("substeps", substeps)
+    check_choice("method", method, SAMPLING_METHODS)
+    rtol = check_real("rtol", rtol, positive=True)
+    atol = check_real("atol", atol, positive=True)
+    if not isinstance(solve_ivp_method, str):
+        raise TypeError(f"solve_ivp_method must be a string, got {solve_ivp_method!r}")
+    if name is None:
+        name = (ct.config.defaults["iosys.sampled_system_name_prefix"] + sys.name
+                + ct.config.defaults["iosys.sampled_system_name_suffix"])
+    elif not isinstance(name, str):
+        raise TypeError(f"name must be a string, got {name!r}")
+    return SampledSystem(sys, dt, substeps, method, solve_ivp_method, rtol,
+                         atol, name)
