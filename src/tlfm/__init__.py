@@ -5,10 +5,11 @@ from .estimation import KalmanEstimator, Sensors, kalman_estimator, sensors
 from .model import TLFMModel
 from .modes import ModeShapes, mode_shapes
 from .output_feedback import (
-    OutputFeedbackLoop,
     OutputFeedbackScenario,
+    SampledLoop,
     output_feedback_loop,
     paper_output_feedback,
+    sampled_state_feedback_loop,
 )
 from .parameters import TABLE2, TLFMParameters
 from .plant import TLFMPlant, plant
@@ -28,9 +29,9 @@ __all__ = [
     "FusedClosedLoop",
     "KalmanEstimator",
     "ModeShapes",
-    "OutputFeedbackLoop",
     "OutputFeedbackScenario",
     "PaperScenario",
+    "SampledLoop",
     "SampledSystem",
     "Sensors",
     "TABLE2",
@@ -54,6 +55,7 @@ __all__ = [
     "plant",
     "rest_to_rest_trajectory",
     "sampled",
+    "sampled_state_feedback_loop",
     "sensors",
     "trajectory_system",
 ]

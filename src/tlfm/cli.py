@@ -67,6 +67,17 @@ def _cmd_reproduce(args):
     return 0
 
 
+def _cmd_estimate(args):
+    from .output_feedback import estimation_report, paper_output_feedback
+    from .scenarios import paper_scenario
+    run = paper_output_feedback(
+        scenario=paper_scenario(t_final=args.t_final), kind=args.kind,
+        sensor_kind=args.sensors, dt=args.dt, seed=args.seed,
+        counts_per_revolution=args.counts or None, strain_std=args.strain_std)
+    estimation_report(run, out=args.out, fmt=args.format, stream=sys.stdout)
+    return 0
+
+
 def build_parser():
     """The argument parser of ``tlfm`` (exposed for the documentation)."""
     parser = argparse.ArgumentParser(
@@ -91,6 +102,28 @@ def build_parser():
     rep.add_argument("--step", type=float, default=1e-3,
                      help="output sampling [s] (default 1e-3)")
     rep.set_defaults(func=_cmd_reproduce)
+
+    est = sub.add_parser("estimate", help="the paper scenario in sampled-data "
+                         "output feedback with a Kalman filter")
+    est.add_argument("--out", default="tlfm-estimate",
+                     help="output directory (default ./tlfm-estimate)")
+    est.add_argument("--format", choices=("png", "pdf", "svg"), default="png")
+    est.add_argument("--kind", choices=("ekf", "kf"), default="ekf",
+                     help="extended (default) or linear Kalman filter")
+    est.add_argument("--sensors", default="encoders+strain",
+                     help="sensor groups joined by '+': encoders, strain, "
+                     "position (default encoders+strain)")
+    est.add_argument("--dt", type=float, default=1e-3,
+                     help="sample time [s] (default 1e-3)")
+    est.add_argument("--t-final", type=float, default=10.0,
+                     help="horizon [s] (default 10)")
+    est.add_argument("--seed", type=int, default=0, help="sensor-noise seed")
+    est.add_argument("--counts", type=int, default=4096,
+                     help="encoder counts per revolution, 0 for none "
+                     "(default 4096)")
+    est.add_argument("--strain-std", type=float, default=2e-4,
+                     help="strain-gauge noise [rad] (default 2e-4)")
+    est.set_defaults(func=_cmd_estimate)
     return parser
 
 

@@ -45,10 +45,13 @@ from .scenarios import PaperScenario, paper_scenario
 
 __all__ = [
     "output_feedback_loop",
-    "OutputFeedbackLoop",
+    "sampled_state_feedback_loop",
+    "SampledLoop",
     "paper_output_feedback",
     "OutputFeedbackScenario",
     "arm_substeps",
+    "output_feedback_metrics",
+    "estimation_report",
 ]
 
 _REFERENCE = indexed("theta_d", 2) + indexed("dtheta_d", 2) + indexed("ddtheta_d", 2)
@@ -91,18 +94,22 @@ def _check_blocks(plant, controller, trajectory, estimator, sensors, disturbance
     if not isinstance(plant, ct.NonlinearIOSystem) or plant.isdtime(strict=True):
         raise TypeError(f"plant must be a continuous python-control system, got "
                         f"{plant!r}")
-    if not isinstance(estimator, KalmanEstimator):
-        raise TypeError("estimator must come from tlfm.kalman_estimator, got "
-                        f"{estimator!r}")
-    if not isinstance(sensors, Sensors):
-        raise TypeError(f"sensors must come from tlfm.sensors, got {sensors!r}")
-    if list(estimator.input_labels[:sensors.noutputs]) != list(sensors.output_labels):
-        raise ValueError(f"estimator reads {estimator.input_labels}, but the "
-                         f"sensors output {sensors.output_labels}")
     states = list(plant.state_labels)
-    if list(sensors.input_labels) != states:
-        raise ValueError(f"sensors read {sensors.input_labels}, but the plant "
-                         f"state is {states}")
+    if estimator is not None:
+        if not isinstance(estimator, KalmanEstimator):
+            raise TypeError("estimator must come from tlfm.kalman_estimator, "
+                            f"got {estimator!r}")
+        if not isinstance(sensors, Sensors):
+            raise TypeError(f"sensors must come from tlfm.sensors, got {sensors!r}")
+        if list(estimator.input_labels[:sensors.noutputs]) != list(sensors.output_labels):
+            raise ValueError(f"estimator reads {estimator.input_labels}, but the "
+                             f"sensors output {sensors.output_labels}")
+        if list(sensors.input_labels) != states:
+            raise ValueError(f"sensors read {sensors.input_labels}, but the plant "
+                             f"state is {states}")
+        if not math.isclose(estimator.dt, sensors.dt, rel_tol=1e-12):
+            raise ValueError(f"estimator dt={estimator.dt} differs from sensors "
+                             f"dt={sensors.dt}")
     wanted = _REFERENCE + states
     if list(controller.input_labels) != wanted:
         raise ValueError(f"controller inputs must be {wanted}, got "
@@ -116,9 +123,6 @@ def _check_blocks(plant, controller, trajectory, estimator, sensors, disturbance
     if disturbance is not None and list(disturbance.output_labels) != indexed("tau_d", 2):
         raise ValueError("disturbance must output tau_d[0], tau_d[1]; got "
                          f"{disturbance.output_labels}")
-    if not math.isclose(estimator.dt, sensors.dt, rel_tol=1e-12):
-        raise ValueError(f"estimator dt={estimator.dt} differs from sensors "
-                         f"dt={sensors.dt}")
 
 
 def _disturbed_plant(plant, disturbance):
@@ -139,7 +143,8 @@ def _outputs(plant, controller, trajectory, estimator, sensors, disturbance):
     names = list(plant.output_labels)
     if disturbance is not None:
         names += indexed("tau_d", 2)
-    names += list(sensors.output_labels) + list(estimator.output_labels)
+    if estimator is not None:
+        names += list(sensors.output_labels) + list(estimator.output_labels)
     names += list(controller.output_labels) + list(trajectory.output_labels)
     return names
 
@@ -150,18 +155,21 @@ def _interconnect(plant, controller, trajectory, estimator, sensors, dt,
     arm = sampled(arm_c, dt, substeps, name="arm")
     ctrl = sampled(controller, dt, name="controller")
     traj = sampled(trajectory, dt, name="trajectory")
-    blocks = [arm, sensors, estimator, ctrl, traj]
     states = list(plant.state_labels)
-    conn = [[f"{sensors.name}.{s}", f"arm.{s}"] for s in states]
-    conn += [[f"{estimator.name}.{s}", f"{sensors.name}.{s}"]
-             for s in sensors.output_labels]
-    conn += [[f"controller.{s}", f"trajectory.{s}"] for s in _REFERENCE]
-    hats = state_names(plant.nstates // 4, "_hat")
-    conn += [[f"controller.{s}", f"{estimator.name}.{h}"]
-             for s, h in zip(states, hats)]
-    for i in range(2):
-        conn += [[f"arm.tau[{i}]", f"controller.tau[{i}]"],
-                 [f"{estimator.name}.tau[{i}]", f"controller.tau[{i}]"]]
+    conn = [[f"controller.{s}", f"trajectory.{s}"] for s in _REFERENCE]
+    conn += [[f"arm.tau[{i}]", f"controller.tau[{i}]"] for i in range(2)]
+    if estimator is None:
+        blocks = [arm, ctrl, traj]
+        conn += [[f"controller.{s}", f"arm.{s}"] for s in states]
+    else:
+        blocks = [arm, sensors, estimator, ctrl, traj]
+        conn += [[f"{sensors.name}.{s}", f"arm.{s}"] for s in states]
+        conn += [[f"{estimator.name}.{s}", f"{sensors.name}.{s}"]
+                 for s in sensors.output_labels]
+        conn += [[f"controller.{s}", f"{estimator.name}.{s.replace('[', '_hat[')}"]
+                 for s in states]
+        conn += [[f"{estimator.name}.tau[{i}]", f"controller.tau[{i}]"]
+                 for i in range(2)]
     inplist, inputs = [], []
     if disturbance is None:
         inplist = [f"arm.tau_d[{i}]" for i in range(2)]
@@ -171,24 +179,28 @@ def _interconnect(plant, controller, trajectory, estimator, sensors, dt,
         outlist += [f"{sys.name}.{s}" for s in sys.output_labels]
     outputs = _outputs(plant, controller, trajectory, estimator, sensors,
                        disturbance)
+    names = states + ([] if estimator is None else list(estimator.state_labels))
     return ct.interconnect(blocks, connections=conn, inplist=inplist,
                            inputs=inputs, outlist=outlist, outputs=outputs,
-                           dt=dt, name=name)
+                           states=names, dt=dt, name=name)
 
 
-class OutputFeedbackLoop(NonlinearIOSystem):
-    """The loop of `output_feedback_loop` as one discrete-time system.
+class SampledLoop(NonlinearIOSystem):
+    """A sampled-data tracking loop as one discrete-time system.
 
-    Same states, inputs, outputs and parameters as the interconnect of the
-    sampled blocks; each sample evaluates the sensors, the filter, the law
-    and the trajectory once.  When the controller's model is the filter's
-    (an ``"ekf"`` on the nominal arm), the law reuses the mass matrix and
-    forces the filter evaluates for its Jacobian.
+    Built by `output_feedback_loop` (sensors and a Kalman filter feed the
+    law) or `sampled_state_feedback_loop` (the law reads the arm's state at
+    the samples).  Same states, inputs, outputs and parameters as the
+    interconnect of the sampled blocks; each sample evaluates the sensors,
+    the filter, the law and the trajectory once.  When the controller's
+    model is the filter's (an ``"ekf"`` on the nominal arm), the law reuses
+    the mass matrix and forces the filter evaluates for its Jacobian.
 
     Attributes
     ----------
     plant, controller, trajectory, estimator, sensors, disturbance
-        The blocks it was built from.
+        The blocks it was built from (``estimator`` and ``sensors`` are None
+        for state feedback).
     substeps : int
         RK4 substeps of the arm per sample.
     progress : callable or None
@@ -207,20 +219,23 @@ class OutputFeedbackLoop(NonlinearIOSystem):
         self._law = controller.law
         self._reference = trajectory.trajectory._at
         self._np = plant.nstates
-        self._n = estimator.nstates
-        self._nx = 2 * estimator.model.nq
-        law_model = getattr(self._law, "model", None)
-        em = estimator.model
-        self._share = (estimator.kind == "ekf" and law_model is not None
-                       and law_model.params == em.params and law_model.same_basis(em))
+        states = list(plant.state_labels)
+        self._share = False
+        if estimator is not None:
+            states += list(estimator.state_labels)
+            self._nx = 2 * estimator.model.nq
+            law_model = getattr(self._law, "model", None)
+            em = estimator.model
+            self._share = (estimator.kind == "ekf" and law_model is not None
+                           and law_model.params == em.params
+                           and law_model.same_basis(em))
         self._key, self._step = None, None
         super().__init__(
             self._update, self._output,
             inputs=indexed("tau_d", 2) if disturbance is None else 0,
             outputs=_outputs(plant, controller, trajectory, estimator, sensors,
                              disturbance),
-            states=list(plant.state_labels) + list(estimator.state_labels),
-            params=dict(plant.params), dt=dt, name=name)
+            states=states, params=dict(plant.params), dt=dt, name=name)
 
     @staticmethod
     def _arm_function(plant, disturbance):
@@ -239,7 +254,7 @@ class OutputFeedbackLoop(NonlinearIOSystem):
         return rhs
 
     def initial_state(self, plant_state):
-        """The loop's state from the arm's initial state and the filter's.
+        """The loop's state from the arm's initial state (and the filter's).
 
         Parameters
         ----------
@@ -250,6 +265,8 @@ class OutputFeedbackLoop(NonlinearIOSystem):
         ndarray
         """
         x0 = as_float_array("plant_state", plant_state, trailing=(self._np,))
+        if self.estimator is None:
+            return x0.copy()
         return np.concatenate((x0, self.estimator.initial_state))
 
     def _sample(self, t, x, u):
@@ -260,20 +277,21 @@ class OutputFeedbackLoop(NonlinearIOSystem):
         if self.progress is not None and t >= self._next_report:
             self._next_report = t + 0.01 * self.progress_span
             self.progress(t)
-        n, nx, np_ = self._n, self._nx, self._np
-        est = self.estimator
-        y = self.sensors.sample(t, x[:np_])
-        xe = x[np_:np_ + nx]
-        Pe = x[np_ + nx:np_ + n].reshape(nx, nx)
-        xhat, P = est.correct(xe, Pe, y)
-        reference = self._reference(t)
-        terms = None
-        if self._share:
-            terms = est.jacobian_terms(xhat)
-            tau, e1, e2, V = self._law(xhat, np.array(reference),
-                                       (terms[2][0], terms[3][0]))
+        np_ = self._np
+        reference = np.array(self._reference(t))
+        y = P = terms = None
+        if self.estimator is None:
+            xhat = x[:np_]
         else:
-            tau, e1, e2, V = self._law(xhat, np.array(reference))
+            nx = self._nx
+            y = self.sensors.sample(t, x[:np_])
+            xhat, P = self.estimator.correct(
+                x[np_:np_ + nx], x[np_ + nx:].reshape(nx, nx), y)
+        if self._share:
+            terms = self.estimator.jacobian_terms(xhat)
+            tau, e1, e2, V = self._law(xhat, reference, (terms[2][0], terms[3][0]))
+        else:
+            tau, e1, e2, V = self._law(xhat, reference)
         self._key = key
         self._step = (y, xhat, P, reference, tau, e1, e2, V, terms)
         return self._step
@@ -288,6 +306,8 @@ class OutputFeedbackLoop(NonlinearIOSystem):
                 f"{self.name}: RK4 integration of the arm diverged over the "
                 f"sample starting at t={t:g} (substeps={self.substeps}); "
                 "increase substeps")
+        if self.estimator is None:
+            return x_arm
         xn, Pn = self.estimator.predict(xhat, P, tau, terms)
         return np.concatenate((x_arm, xn, Pn.ravel()))
 
@@ -303,8 +323,9 @@ class OutputFeedbackLoop(NonlinearIOSystem):
             tau_d = self.disturbance.signal.at(t)
             parts = [self.plant.outfcn(t, xp, np.concatenate((tau, tau_d)), params),
                      tau_d]
-        std = np.sqrt(np.clip(np.diag(P), 0.0, None))
-        parts += [y, xhat, std, tau, e1, e2, [V], reference]
+        if self.estimator is not None:
+            parts += [y, xhat, np.sqrt(np.clip(np.diag(P), 0.0, None))]
+        parts += [tau, e1, e2, [V], reference]
         return np.concatenate(parts)
 
     def _out(self, t, x, u):
@@ -317,6 +338,34 @@ def _fusable(plant, controller, trajectory, disturbance):
                 "e1", 2) + indexed("e2", 2) + ["V"]
             and hasattr(getattr(trajectory, "trajectory", None), "_at")
             and (disturbance is None or hasattr(disturbance, "signal")))
+
+
+def _build(plant, controller, trajectory, estimator, sensors, dt, disturbance,
+           substeps, name, fused):
+    _check_blocks(plant, controller, trajectory, estimator, sensors, disturbance)
+    if substeps is None:
+        model = getattr(plant, "model", None)
+        if model is None and estimator is not None:
+            model = estimator.model
+        if model is None:
+            raise ValueError("substeps must be given for a plant without a "
+                             "TLFMModel")
+        substeps = arm_substeps(model, dt)
+    substeps = check_positive_int("substeps", substeps)
+    can_fuse = _fusable(plant, controller, trajectory, disturbance)
+    if fused is None:
+        fused = can_fuse
+    elif fused and not can_fuse:
+        raise ValueError("fused=True needs this package's plant, a controller "
+                         "with a law, a trajectory block and a disturbance "
+                         "block; use fused=False")
+    if not isinstance(name, str):
+        raise TypeError(f"name must be a string, got {name!r}")
+    if fused:
+        return SampledLoop(plant, controller, trajectory, estimator, sensors, dt,
+                           substeps, disturbance, name)
+    return _interconnect(plant, controller, trajectory, estimator, sensors, dt,
+                         substeps, disturbance, name)
 
 
 def output_feedback_loop(plant, controller, trajectory, estimator, sensors=None,
@@ -357,9 +406,9 @@ def output_feedback_loop(plant, controller, trajectory, estimator, sensors=None,
         fewest that keep the arm's stiff joint mode stable, with margin).
     name : str, default "output_feedback"
     fused : bool, optional
-        Return an `OutputFeedbackLoop` (True), the `control.interconnect` of
-        the sampled blocks (False), or decide (None: fused when the blocks
-        are this package's).
+        Return a `SampledLoop` (True), the `control.interconnect` of the
+        sampled blocks (False), or decide (None: fused when the blocks are
+        this package's).
 
     Returns
     -------
@@ -384,6 +433,10 @@ def output_feedback_loop(plant, controller, trajectory, estimator, sensors=None,
         If the blocks' signals or sample times do not match, or
         ``fused=True`` for blocks that cannot be fused.
 
+    See Also
+    --------
+    sampled_state_feedback_loop : the same loop with the true sampled state.
+
     Examples
     --------
     >>> import numpy as np, control as ct, tlfm
@@ -398,30 +451,60 @@ def output_feedback_loop(plant, controller, trajectory, estimator, sensors=None,
     >>> r.outputs.shape[1]
     20
     """
+    if not isinstance(estimator, KalmanEstimator):
+        raise TypeError("estimator must come from tlfm.kalman_estimator, got "
+                        f"{estimator!r}")
     sensors = estimator.sensors if sensors is None else sensors
-    _check_blocks(plant, controller, trajectory, estimator, sensors, disturbance)
     if dt is not None and not math.isclose(check_real("dt", dt, positive=True),
                                            estimator.dt, rel_tol=1e-12):
         raise ValueError(f"dt={dt!r} differs from the estimator's dt={estimator.dt!r}")
-    dt = estimator.dt
-    if substeps is None:
-        model = getattr(plant, "model", None) or estimator.model
-        substeps = arm_substeps(model, dt)
-    substeps = check_positive_int("substeps", substeps)
-    can_fuse = _fusable(plant, controller, trajectory, disturbance)
-    if fused is None:
-        fused = can_fuse
-    elif fused and not can_fuse:
-        raise ValueError("fused=True needs this package's plant, a controller "
-                         "with a law, a trajectory block and a disturbance "
-                         "block; use fused=False")
-    if not isinstance(name, str):
-        raise TypeError(f"name must be a string, got {name!r}")
-    if fused:
-        return OutputFeedbackLoop(plant, controller, trajectory, estimator,
-                                  sensors, dt, substeps, disturbance, name)
-    return _interconnect(plant, controller, trajectory, estimator, sensors, dt,
-                         substeps, disturbance, name)
+    return _build(plant, controller, trajectory, estimator, sensors, estimator.dt,
+                  disturbance, substeps, name, fused)
+
+
+def sampled_state_feedback_loop(plant, controller, trajectory, dt, *,
+                                disturbance=None, substeps=None,
+                                name="state_feedback", fused=None):
+    r"""The sampled-data tracking loop with the law on the true state.
+
+    .. math::
+
+        \tau_k = \mu(x(t_k), r(t_k)), \qquad
+        \dot x = f(x, \tau_k + \tau_d) \ \text{on}\ [t_k, t_{k+1})
+
+    The baseline of `output_feedback_loop`: the same digital controller and
+    zero-order hold, with perfect measurements.
+
+    Parameters
+    ----------
+    plant, controller, trajectory
+        As for `output_feedback_loop`.
+    dt : float
+        Sample time [s].
+    disturbance : control.NonlinearIOSystem, optional
+    substeps : int, optional
+        RK4 substeps of the arm per sample; default `arm_substeps`.
+    name : str, default "state_feedback"
+    fused : bool, optional
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Discrete-time; states the plant's; inputs ``tau_d[i]`` without a
+        disturbance block; outputs the plant's (``tau_d[i]`` with a
+        disturbance block), the controller's and the reference.
+
+    Examples
+    --------
+    >>> import numpy as np, control as ct, tlfm
+    >>> loop = tlfm.sampled_state_feedback_loop(
+    ...     tlfm.plant(), tlfm.backstepping_controller(), tlfm.paper_trajectory(), 1e-3)
+    >>> loop.nstates, loop.dt
+    (12, 0.001)
+    """
+    dt = check_real("dt", dt, positive=True)
+    return _build(plant, controller, trajectory, None, None, dt, disturbance,
+                  substeps, name, fused)
 
 
 # ----------------------------------------------------------------------
@@ -561,6 +644,25 @@ class OutputFeedbackScenario:
                                     disturbance=self.disturbance,
                                     substeps=self.substeps, fused=fused)
 
+    def state_feedback_loop(self, plant_params=None, fused=None):
+        """The same digital loop with the law on the true sampled state.
+
+        Parameters
+        ----------
+        plant_params : TLFMParameters, optional
+        fused : bool, optional
+
+        Returns
+        -------
+        control.NonlinearIOSystem
+            See `sampled_state_feedback_loop`.
+        """
+        s = self.scenario
+        return sampled_state_feedback_loop(s.plant(plant_params), s.controller(),
+                                           s.trajectory, self.dt,
+                                           disturbance=self.disturbance,
+                                           substeps=self.substeps, fused=fused)
+
     def time_points(self):
         """The sample instants from 0 to ``t_final``.
 
@@ -571,23 +673,35 @@ class OutputFeedbackScenario:
         return self.dt * np.arange(int(round(self.scenario.t_final / self.dt)) + 1)
 
     def initial_state(self, loop):
-        """The loop's initial state: eq (26) for the arm, then the filter's.
+        """A loop's initial state: eq (26) for the arm, then the filter's.
+
+        Parameters
+        ----------
+        loop : control.NonlinearIOSystem
+            `loop` or `state_feedback_loop` (fused or not).
 
         Returns
         -------
         ndarray
         """
-        x0 = np.zeros(loop.nstates)
         x_arm = self.scenario.initial_state
-        x0[:x_arm.size] = x_arm
-        est = loop.estimator if isinstance(loop, OutputFeedbackLoop) else None
-        if est is None:
-            est = self.estimator()
-        x0[x_arm.size:] = est.initial_state
-        return x0
+        if loop.nstates == x_arm.size:
+            return x_arm.copy()
+        return np.concatenate((x_arm, self.estimator().initial_state))
+
+    def _simulate(self, loop, progress):
+        t_final = self.scenario.t_final
+        if progress is not None and isinstance(loop, SampledLoop):
+            loop.progress = lambda t: progress(min(t / t_final, 1.0))
+            loop.progress_span = t_final
+        response = ct.input_output_response(loop, self.time_points(), 0.0,
+                                            self.initial_state(loop))
+        if progress is not None:
+            progress(1.0)
+        return response
 
     def simulate(self, plant_params=None, *, progress=None, fused=None):
-        """Run the scenario with `control.input_output_response`.
+        """Run the scenario in output feedback (`control.input_output_response`).
 
         Parameters
         ----------
@@ -603,16 +717,25 @@ class OutputFeedbackScenario:
         control.TimeResponseData
             At the sample instants; outputs as in `output_feedback_loop`.
         """
-        loop = self.loop(plant_params, fused)
-        t_final = self.scenario.t_final
-        if progress is not None and isinstance(loop, OutputFeedbackLoop):
-            loop.progress = lambda t: progress(min(t / t_final, 1.0))
-            loop.progress_span = t_final
-        response = ct.input_output_response(loop, self.time_points(), 0.0,
-                                            self.initial_state(loop))
-        if progress is not None:
-            progress(1.0)
-        return response
+        return self._simulate(self.loop(plant_params, fused), progress)
+
+    def simulate_state_feedback(self, plant_params=None, *, progress=None,
+                                fused=None):
+        """Run the same digital loop on the true sampled state.
+
+        Parameters
+        ----------
+        plant_params : TLFMParameters, optional
+        progress : callable, optional
+        fused : bool, optional
+
+        Returns
+        -------
+        control.TimeResponseData
+            Outputs as in `sampled_state_feedback_loop`.
+        """
+        return self._simulate(self.state_feedback_loop(plant_params, fused),
+                              progress)
 
 
 def paper_output_feedback(**kwargs):
@@ -628,3 +751,191 @@ def paper_output_feedback(**kwargs):
     OutputFeedbackScenario
     """
     return OutputFeedbackScenario(**kwargs)
+
+
+# ----------------------------------------------------------------------
+# Metrics and the `tlfm estimate` report
+# ----------------------------------------------------------------------
+def output_feedback_metrics(response, baselines=None, after=2.0):
+    r"""Estimation and tracking figures of an output-feedback run.
+
+    Parameters
+    ----------
+    response : control.TimeResponseData
+        From the output-feedback loop (true states, estimates, reference).
+    baselines : dict of str to control.TimeResponseData, optional
+        Other runs of the scenario (e.g. state feedback) whose tracking is
+        reported alongside, with the ratio of the error norms.
+    after : float, default 2
+        Tracking figures are taken over :math:`t \ge` ``after`` (the paper:
+        "tracking is achieved within 2 s"), or over the last half of a run
+        no longer than that; estimation figures over the last half.
+
+    Returns
+    -------
+    dict
+        ``estimation``: per coordinate, the RMS error of the estimates of
+        ``theta``, ``delta``, ``dtheta``, ``ddelta`` over the last half, the
+        filter's mean standard deviation there and the fraction of errors
+        within :math:`\pm2\sigma`; ``tracking``: per joint, the RMS and
+        largest :math:`|\theta_d - \theta|` after ``after`` and the RMS of
+        the error norm, for this run (``"output_feedback"``) and each
+        baseline, and ``ratio_to_<baseline>`` of the error norms.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> from tlfm.output_feedback import output_feedback_metrics
+    >>> r = tlfm.paper_output_feedback(scenario=tlfm.paper_scenario(t_final=0.05)).simulate()
+    >>> sorted(output_feedback_metrics(r))
+    ['estimation', 'tracking']
+    """
+    from .metrics import signal
+
+    t = np.asarray(response.time)
+    half = t >= t[-1] / 2
+    estimation = {}
+    for base in ("theta", "delta", "dtheta", "ddelta"):
+        err = signal(response, base) - signal(response, base + "_hat")
+        std = signal(response, base + "_std")
+        estimation[base] = {
+            "rms_error_last_half": np.sqrt((err[:, half] ** 2).mean(1)).tolist(),
+            "mean_std_last_half": std[:, half].mean(1).tolist(),
+            "fraction_within_2_sigma": (np.abs(err[:, half])
+                                        <= 2 * std[:, half]).mean(1).tolist(),
+        }
+    start = after if after < t[-1] else t[-1] / 2
+
+    def tracking(resp):
+        e = signal(resp, "theta_d") - signal(resp, "theta")
+        late = np.asarray(resp.time) >= start - 1e-12
+        return {"rms_error": np.sqrt((e[:, late] ** 2).mean(1)).tolist(),
+                "max_abs_error": np.abs(e[:, late]).max(1).tolist(),
+                "rms_error_norm": float(np.sqrt((e[:, late] ** 2).sum(0).mean()))}
+
+    track = {"after_s": float(start), "output_feedback": tracking(response)}
+    for name, resp in (baselines or {}).items():
+        track[name] = tracking(resp)
+        track[f"ratio_to_{name}"] = (track["output_feedback"]["rms_error_norm"]
+                                     / track[name]["rms_error_norm"])
+    return {"estimation": estimation, "tracking": track}
+
+
+def _progress_printer(stream, label):
+    """A progress bar on a terminal; nothing when the stream is a file."""
+    if stream is None or not getattr(stream, "isatty", lambda: False)():
+        return None
+    width = 30
+
+    def show(fraction):
+        filled = int(round(width * fraction))
+        stream.write(f"\r  {label:<22} [{'#' * filled}{'.' * (width - filled)}] "
+                     f"{100 * fraction:5.1f} %")
+        if fraction >= 1.0:
+            stream.write("\n")
+        stream.flush()
+    return show
+
+
+def estimation_report(run=None, out="tlfm-estimate", fmt="png", stream=None):
+    """Run a scenario in output feedback and in full-state feedback; write
+    figures and metrics (``tlfm estimate``).
+
+    The run is compared with two state-feedback baselines: the same digital
+    loop fed the true sampled state (what the filter costs), and the
+    paper's continuous loop (what sampling costs).  Files (written
+    atomically) in ``out``: ``modal_estimates.<fmt>`` (δ and δ̂ with ±2σ
+    bands), ``estimation_error.<fmt>``, ``tracking.<fmt>`` and
+    ``metrics.json`` (settings, `output_feedback_metrics`, wall times).
+
+    Parameters
+    ----------
+    run : OutputFeedbackScenario, optional
+        Default `paper_output_feedback`.
+    out : str or os.PathLike, default "tlfm-estimate"
+        Output directory (created if needed).
+    fmt : {"png", "pdf", "svg"}, default "png"
+    stream : file, optional
+        Progress (a bar on a terminal) and a summary are written here.
+
+    Returns
+    -------
+    dict
+        The metrics written to ``metrics.json``.
+    """
+    import os
+    import time
+
+    import matplotlib.pyplot as plt
+
+    from ._files import save_figure, write_json
+    from ._validation import check_choice
+    from .plotting.estimation import (plot_estimation_error, plot_modal_estimates,
+                                      plot_tracking_comparison)
+
+    run = paper_output_feedback() if run is None else run
+    if not isinstance(run, OutputFeedbackScenario):
+        raise TypeError(f"run must be an OutputFeedbackScenario, got {run!r}")
+    check_choice("fmt", fmt, ("png", "pdf", "svg"))
+    os.makedirs(out, exist_ok=True)
+    say = (lambda text: print(text, file=stream)) if stream is not None else (
+        lambda text: None)
+    s = run.scenario
+    say(f"tlfm estimate: paper scenario, {s.t_final:g} s at {1 / run.dt:g} Hz, "
+        f"{run.kind.upper()} on {run.sensor_kind}")
+    walls = {}
+    start = time.perf_counter()
+    response = run.simulate(progress=_progress_printer(stream, "output feedback"))
+    walls["output_feedback"] = time.perf_counter() - start
+    start = time.perf_counter()
+    sampled_sf = run.simulate_state_feedback(
+        progress=_progress_printer(stream, "sampled state feedback"))
+    walls["sampled_state_feedback"] = time.perf_counter() - start
+    start = time.perf_counter()
+    continuous = s.simulate(step=run.dt, progress=_progress_printer(
+        stream, "continuous state fb."))
+    walls["continuous_state_feedback"] = time.perf_counter() - start
+    baselines = {"sampled_state_feedback": sampled_sf,
+                 "continuous_state_feedback": continuous}
+    metrics = output_feedback_metrics(response, baselines)
+    loop_substeps = run.substeps or arm_substeps(s.plant().model, run.dt)
+    metrics = {
+        "settings": {
+            "kind": run.kind, "sensors": run.sensor_kind, "dt_s": run.dt,
+            "t_final_s": s.t_final, "seed": run.seed,
+            "counts_per_revolution": run.counts_per_revolution,
+            "encoder_std_rad": run.encoder_std, "strain_std_rad": run.strain_std,
+            "Qn_N2m2": np.asarray(run.Qn, dtype=float).tolist(),
+            "rk4_substeps": int(loop_substeps),
+        },
+        **metrics,
+        "wall_time_s": walls,
+    }
+    figures = {
+        "modal_estimates": plot_modal_estimates(response),
+        "estimation_error": plot_estimation_error(response),
+        "tracking": plot_tracking_comparison({
+            f"output feedback ({run.kind.upper()}), {1 / run.dt:g} Hz": response,
+            f"state feedback, {1 / run.dt:g} Hz": sampled_sf,
+            "state feedback, continuous (the paper)": continuous},
+            title="Tracking error: output feedback against state feedback"),
+    }
+    files = []
+    for name, fig in figures.items():
+        path = os.path.join(out, f"{name}.{fmt}")
+        save_figure(fig, path, dpi=120)
+        plt.close(fig)
+        files.append(path)
+    path = os.path.join(out, "metrics.json")
+    metrics["files"] = [os.path.basename(f) for f in files] + ["metrics.json"]
+    write_json(path, metrics)
+    est, track = metrics["estimation"]["delta"], metrics["tracking"]
+    say(f"  delta RMS estimation error (last half) [m]: "
+        + ", ".join(f"{v:.2e}" for v in est["rms_error_last_half"]))
+    for name in ("output_feedback",) + tuple(baselines):
+        say(f"  tracking RMS |e| after {track['after_s']:g} s, "
+            f"{name.replace('_', ' ')} [rad]: "
+            + ", ".join(f"{v:.2e}" for v in track[name]["rms_error"]))
+    say(f"  output feedback: {walls['output_feedback']:.2f} s wall; wrote "
+        f"{len(files) + 1} files to {out}")
+    return metrics
