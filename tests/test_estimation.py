@@ -321,3 +321,26 @@ def test_estimator_ports():
     assert e.output_labels[-1] == "ddelta_std[3]"
     assert e.state_labels[0] == "theta_prior[0]" and e.state_labels[-1] == "P[11,11]"
     assert e.nstates == 12 + 144 and e.dt == DT and e.name == "kf"
+
+
+def test_ekf_correction_with_a_nonlinear_sensor_is_the_extended_update():
+    # With the end-effector position the measurement map is nonlinear: the
+    # correction must linearise it at the prediction, x + K (y - h(x)).
+    s = tlfm.sensors(kind="encoders+position", dt=DT)
+    est = tlfm.kalman_estimator(None, DT, s, [1e-4, 1e-4])
+    rng = np.random.default_rng(4)
+    x = np.r_[0.7, -0.4, 1e-3, 2e-4, -1e-3, 1e-4, np.zeros(6)]
+    P = est.P0
+    y = s.map(x) + rng.normal(size=4) * 1e-3
+    h = lambda z: np.r_[z[:2], s.model.tip_position(z[:6])[1]]
+    H = np.zeros((4, 12))
+    for j in range(6):
+        e = np.zeros(12)
+        e[j] = 1e-7
+        H[:, j] = (h(x + e) - h(x - e)) / 2e-7
+    K = P @ H.T @ np.linalg.inv(H @ P @ H.T + est.Rn)
+    x_new, P_new = est.correct(x, P, y)
+    np.testing.assert_allclose(x_new, x + K @ (y - h(x)), atol=1e-12)
+    I_KH = np.eye(12) - K @ H
+    np.testing.assert_allclose(P_new, I_KH @ P @ I_KH.T + K @ est.Rn @ K.T,
+                               atol=1e-9 * np.abs(P).max())

@@ -28,7 +28,7 @@ def _label(j, n_modes):
     return rf"$\delta_{{{link + 1}{mode + 1}}}$"
 
 
-def plot_modal_estimates(response, n_sigma=2.0, title=None):
+def plot_modal_estimates(response, n_sigma=2.0, title=None, skip=0.05):
     r"""Each modal coordinate with its estimate and a :math:`\pm n\sigma` band.
 
     Parameters
@@ -38,6 +38,10 @@ def plot_modal_estimates(response, n_sigma=2.0, title=None):
     n_sigma : float, default 2
         Half-width of the band in standard deviations of the filter.
     title : str, optional
+    skip : float, default 0.05
+        The vertical scale is set by the true coordinate and by the
+        estimate after ``skip`` seconds (the first estimates and the prior
+        band, drawn clipped, would squash the rest).
 
     Returns
     -------
@@ -57,7 +61,10 @@ def plot_modal_estimates(response, n_sigma=2.0, title=None):
     std = signal(response, "delta_std")
     n = delta.shape[0]
     fig, axes = _modal_axes(n)
+    late = t >= min(skip, t[-1] / 2)
     for j, ax in enumerate(axes[:n]):
+        top = 1.15e3 * max(np.abs(delta[j]).max(), np.abs(hat[j, late]).max())
+        ax.set_ylim(-top, top)
         ax.fill_between(t, 1e3 * (hat[j] - n_sigma * std[j]),
                         1e3 * (hat[j] + n_sigma * std[j]), color="C1", alpha=0.3,
                         lw=0, label=rf"$\pm{n_sigma:g}\sigma$")
@@ -68,7 +75,10 @@ def plot_modal_estimates(response, n_sigma=2.0, title=None):
     for ax in axes[-2:]:
         ax.set_xlabel("time [s]")
     axes[0].legend(loc="best", fontsize="small")
-    fig.suptitle(title or "Modal coordinates and their Kalman estimates")
+    width = n_sigma * std[:, t >= t[-1] / 2].mean()
+    fig.suptitle(title or "Modal coordinates and their Kalman estimates "
+                 rf"($\pm{n_sigma:g}\sigma$ band: {1e6 * width:.1g} µm on average "
+                 "over the last half)")
     return fig
 
 

@@ -1,0 +1,45 @@
+"""
+Output feedback against state feedback
+======================================
+
+The paper simulates its backstepping law in continuous time on the true
+state.  A lab runs it on a computer: sensors sampled at 1 kHz, a Kalman
+filter, the torque held between samples.  This example compares three runs of
+the paper's scenario: the digital loop on the filter's estimate
+(`tlfm.output_feedback_loop`), the same digital loop on the true sampled
+state (`tlfm.sampled_state_feedback_loop`), and the paper's continuous loop.
+
+Joint 1 tracks alike in all three.  Joint 2, which the continuous law holds
+to rounding error, keeps an error of a few milliradians at 1 kHz, oscillating
+with the first flexible mode of link 1: the held torque cannot cancel the
+coupling with the vibrating link between samples.  The filter adds almost
+nothing to it: what costs accuracy is the sampling, not the estimation.
+"""
+
+import matplotlib.pyplot as plt
+import tlfm
+from tlfm.output_feedback import output_feedback_metrics
+from tlfm.plotting import plot_tracking_comparison
+
+run = tlfm.paper_output_feedback(scenario=tlfm.paper_scenario(t_final=3.0))
+output_feedback = run.simulate()
+state_feedback = run.simulate_state_feedback()
+continuous = run.scenario.simulate(step=run.dt)
+
+plot_tracking_comparison({
+    "output feedback (EKF), 1 kHz": output_feedback,
+    "state feedback, 1 kHz": state_feedback,
+    "state feedback, continuous (the paper)": continuous,
+})
+plt.show()
+
+# %%
+# After 2 s, the RMS of the tracking-error norm of the three runs:
+metrics = output_feedback_metrics(
+    output_feedback, {"sampled": state_feedback, "continuous": continuous})
+tracking = metrics["tracking"]
+for name in ("output_feedback", "sampled", "continuous"):
+    rms = ", ".join(f"{v:.2e}" for v in tracking[name]["rms_error"])
+    print(f"{name:>16}: RMS error per joint [rad] {rms}")
+print(f"output feedback / sampled state feedback: {tracking['ratio_to_sampled']:.3f}")
+assert tracking["ratio_to_sampled"] < 1.1
