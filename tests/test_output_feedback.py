@@ -175,3 +175,20 @@ def test_estimate_command_rejects_bad_options(tmp_path):
         main(["estimate", "--t-final", "0.1", "--out", str(tmp_path),
               "--sensors", "encoders+sonar"])
     assert exc.value.code == 2
+
+
+def test_loop_simulate_equals_input_output_response():
+    s, est = _blocks("ekf")
+    loop = tlfm.output_feedback_loop(s.plant(), s.controller(), s.trajectory, est)
+    K = 30
+    T = DT * np.arange(K)
+    U = np.random.default_rng(2).normal(0, 0.05, (2, K))
+    x0 = loop.initial_state(s.initial_state)
+    params = {"Mp": 0.2}                      # the true arm differs
+    ref = ct.input_output_response(loop, T, U, x0, params=params)
+    r = loop.simulate(T, U, x0, params=params)
+    np.testing.assert_array_equal(r.outputs, ref.outputs)
+    np.testing.assert_array_equal(r.states, ref.states)
+    assert r.output_labels == ref.output_labels and r.state_labels == ref.state_labels
+    with pytest.raises(ValueError, match="spaced by dt"):
+        loop.simulate(2 * T, U, x0)

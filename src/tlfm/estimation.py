@@ -114,6 +114,13 @@ class Sensors(NonlinearIOSystem):
 
     Create it with `sensors`.  The output function is `sample`.
 
+    Examples
+    --------
+    >>> import numpy as np, tlfm
+    >>> s = tlfm.sensors(kind="encoders", counts_per_revolution=1000)
+    >>> s.sample(0.0, np.r_[0.0123, -0.5, np.zeros(10)])   # 2 pi / 1000 per count
+    array([ 0.01256637, -0.50265482])
+
     Attributes
     ----------
     model : TLFMModel
@@ -501,6 +508,16 @@ class KalmanEstimator(NonlinearIOSystem):
 
     Create it with `kalman_estimator`.  The filter steps `correct` and
     `predict` are public so that fused loops and tests can drive them.
+
+    Examples
+    --------
+    >>> import numpy as np, tlfm
+    >>> s = tlfm.sensors()
+    >>> est = tlfm.kalman_estimator(None, 1e-3, s, [1e-4, 1e-4], kind="kf")
+    >>> x, P = est.correct(est.x0, est.P0, s.sample(0.0, np.zeros(12)))
+    >>> x, P = est.predict(x, P, tau=np.zeros(2))
+    >>> x.shape, P.shape
+    ((12,), (12, 12))
 
     Attributes
     ----------

@@ -35,7 +35,11 @@ an error that oscillates with link 1's first mode: after 1 s it stays below
 about 1.4e-2 rad at 1 kHz, 1.8e-3 rad at 5 kHz and 2.7e-4 rad at 20 kHz (in
 proportion to the sample time), and it hardly changes when the joint
 damping, and with it the stiff joint mode, is cut a hundredfold.  The Kalman
-filter adds only a few per cent to it (`tlfm estimate` shows both).
+filter adds only a few per cent to it (`tlfm estimate` shows both).  Once
+the arm has settled, the encoders' resolution is what limits the estimate,
+and so the tracking: joint 1 stays about 2e-4 rad off (a seventh of a count
+at 4096 counts per revolution), where the law on the true state goes on
+converging.
 """
 
 from __future__ import annotations
@@ -204,7 +208,8 @@ class SampledLoop(NonlinearIOSystem):
     Built by `output_feedback_loop` (sensors and a Kalman filter feed the
     law) or `sampled_state_feedback_loop` (the law reads the arm's state at
     the samples).  Same states, inputs, outputs and parameters as the
-    interconnect of the sampled blocks; each sample evaluates the sensors,
+    interconnect of the sampled blocks, and `simulate` gives what
+    `control.input_output_response` gives; each sample evaluates the sensors,
     the filter, the law and the trajectory once.  When the controller's
     model is the filter's (an ``"ekf"`` on the nominal arm), the law reuses
     the mass matrix and forces the filter evaluates for its Jacobian.
@@ -219,6 +224,15 @@ class SampledLoop(NonlinearIOSystem):
     progress : callable or None
         If set, called as ``progress(t)`` at most every 1 % of
         ``progress_span`` seconds.
+
+    Examples
+    --------
+    >>> import numpy as np, tlfm
+    >>> loop = tlfm.sampled_state_feedback_loop(
+    ...     tlfm.plant(), tlfm.backstepping_controller(), tlfm.paper_trajectory(), 1e-3)
+    >>> r = loop.simulate(np.arange(0, 0.01, 1e-3), X0=tlfm.paper_scenario().initial_state)
+    >>> r.states.shape
+    (12, 10)
     """
 
     def __init__(self, plant, controller, trajectory, estimator, sensors, dt,
@@ -282,6 +296,59 @@ class SampledLoop(NonlinearIOSystem):
         if self.estimator is None:
             return x0.copy()
         return np.concatenate((x0, self.estimator.initial_state))
+
+    def simulate(self, T, U=0.0, X0=0.0, params=None):
+        """The response at the sample instants ``T``, in one pass per sample.
+
+        Gives what ``control.input_output_response(loop, T, U, X0,
+        params=params)`` gives for this discrete-time system (the test suite
+        checks it), without its generic per-sample work: input interpolation
+        and separate output and update calls.
+
+        Parameters
+        ----------
+        T : array_like
+            Sample instants, spaced by ``dt``.
+        U : float or array_like, shape (ninputs, len(T)), default 0
+            ``tau_d[i]`` held over each sample (when the loop has inputs).
+        X0 : float or array_like, shape (nstates,), default 0
+            Initial state, e.g. ``loop.initial_state(x0)``.
+        params : dict, optional
+            Plant parameters to override.
+
+        Returns
+        -------
+        control.TimeResponseData
+
+        Raises
+        ------
+        ValueError
+            If ``T`` is not spaced by ``dt`` or ``U``, ``X0`` have the wrong
+            shape.
+        """
+        T = as_float_array("T", T)
+        if T.ndim != 1 or T.size < 1:
+            raise ValueError(f"T must be a 1-D array of times, got shape {T.shape}")
+        if T.size > 1 and not np.allclose(np.diff(T), self.dt, rtol=1e-9, atol=0):
+            raise ValueError(f"T must be spaced by dt={self.dt}")
+        U = np.broadcast_to(as_float_array("U", U), (self.ninputs, T.size)) \
+            if self.ninputs else np.zeros((0, T.size))
+        x = np.array(np.broadcast_to(as_float_array("X0", X0), (self.nstates,)))
+        merged = dict(self.params)
+        merged.update(params or {})
+        X = np.empty((self.nstates, T.size))
+        Y = np.empty((self.noutputs, T.size))
+        for k, t in enumerate(T.tolist()):
+            u = U[:, k]
+            X[:, k] = x
+            Y[:, k] = self._output(t, x, u, merged)
+            if k + 1 < T.size:
+                x = self._update(t, x, u, merged)
+        return ct.TimeResponseData(
+            T, Y, X, np.array(U), params=merged, issiso=False,
+            output_labels=self.output_labels, input_labels=self.input_labels,
+            state_labels=self.state_labels, sysname=self.name,
+            title="Input/output response for " + self.name)
 
     def _sample(self, t, x, u):
         # Everything that happens at the sampling instant t, once.
@@ -708,8 +775,11 @@ class OutputFeedbackScenario:
         if progress is not None and isinstance(loop, SampledLoop):
             loop.progress = lambda t: progress(min(t / t_final, 1.0))
             loop.progress_span = t_final
-        response = ct.input_output_response(loop, self.time_points(), 0.0,
-                                            self.initial_state(loop))
+        T, x0 = self.time_points(), self.initial_state(loop)
+        if isinstance(loop, SampledLoop):
+            response = loop.simulate(T, 0.0, x0)
+        else:
+            response = ct.input_output_response(loop, T, 0.0, x0)
         if progress is not None:
             progress(1.0)
         return response
@@ -763,6 +833,13 @@ def paper_output_feedback(**kwargs):
     Returns
     -------
     OutputFeedbackScenario
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> run = tlfm.paper_output_feedback(kind="kf")
+    >>> run.estimator().kind, run.dt, run.scenario.t_final
+    ('kf', 0.001, 10.0)
     """
     return OutputFeedbackScenario(**kwargs)
 
@@ -876,6 +953,21 @@ def estimation_report(run=None, out="tlfm-estimate", fmt="png", stream=None):
     -------
     dict
         The metrics written to ``metrics.json``.
+
+    Raises
+    ------
+    ValueError
+        If ``fmt`` is not one of the formats.
+
+    Examples
+    --------
+    >>> import os, tempfile, tlfm
+    >>> from tlfm.output_feedback import estimation_report
+    >>> run = tlfm.paper_output_feedback(scenario=tlfm.paper_scenario(t_final=0.05))
+    >>> out = tempfile.mkdtemp()
+    >>> metrics = estimation_report(run, out=out)
+    >>> sorted(os.listdir(out))
+    ['estimation_error.png', 'metrics.json', 'modal_estimates.png', 'tracking.png']
     """
     import os
     import time

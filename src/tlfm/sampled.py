@@ -103,6 +103,14 @@ def rk4(f, t, x, u, params, h, steps):
     -------
     ndarray
         The state at ``t + steps * h``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tlfm.sampled import rk4
+    >>> x = rk4(lambda t, x, u, p: -x, 0.0, np.array([1.0]), None, None, 0.1, 10)
+    >>> bool(abs(x[0] - np.exp(-1.0)) < 1e-6)
+    True
     """
     half = 0.5 * h
     weights = h * _RK4_WEIGHTS
@@ -121,6 +129,13 @@ class SampledSystem(NonlinearIOSystem):
     """A continuous system under zero-order hold, as a discrete-time system.
 
     Create it with `sampled`.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> arm = tlfm.sampled(tlfm.plant(), 1e-3, substeps=8)
+    >>> arm.system.dt, arm.dt, arm.substeps
+    (0, 0.001, 8)
 
     Attributes
     ----------
