@@ -4,13 +4,14 @@ Run:  python benchmarks/bench_output_feedback.py [--repeat 3] [--t-final 10]
       [--profile]
 
 Prints, for the fused loops, the best and median wall and CPU (process) time
-over repeats of the whole simulation with `control.input_output_response`
-(10,000 samples of arm, sensors, filter and controller), then where the time
-of one sample goes (each part timed alone, best of several runs, CPU time),
-and the cost per sample of python-control's generic interconnect of the same
-blocks.  ``--profile`` adds a cProfile table of one EKF run.  On a shared
-machine the CPU time is the fairer figure of the code's own cost; the wall
-time is what the bar (<= 10 s) is about.
+over repeats of the whole simulation (10,000 samples of arm, sensors, filter
+and controller), with the loop's one-pass ``simulate`` (what
+``run.simulate()`` uses) and with `control.input_output_response`; then
+where the time of one sample goes (each part timed alone, best of several
+runs, CPU time), and the cost per sample of python-control's generic
+interconnect of the same blocks.  ``--profile`` adds a cProfile table of one
+EKF run.  On a shared machine the CPU time is the fairer figure of the
+code's own cost; the wall time is what the bar (<= 10 s) is about.
 """
 
 import argparse
@@ -29,9 +30,15 @@ from tlfm.sampled import rk4
 BAR = 10.0
 
 
-def _run(loop, run):
+def _run(loop, run, generic=False):
+    # A fused loop's own one-pass simulate is what `run.simulate()` uses;
+    # ``generic`` times python-control's input_output_response instead.
+    T, x0 = run.time_points(), run.initial_state(loop)
     wall, cpu = time.perf_counter(), time.process_time()
-    ct.input_output_response(loop, run.time_points(), 0.0, run.initial_state(loop))
+    if generic or not isinstance(loop, tlfm.SampledLoop):
+        ct.input_output_response(loop, T, 0.0, x0)
+    else:
+        loop.simulate(T, 0.0, x0)
     return time.perf_counter() - wall, time.process_time() - cpu
 
 
@@ -97,17 +104,18 @@ def main():
     run = tlfm.paper_output_feedback(scenario=tlfm.paper_scenario(t_final=args.t_final))
     samples = run.time_points().size
     cases = [
-        ("output feedback, EKF", run.loop),
-        ("output feedback, KF", run.replace(kind="kf").loop),
-        ("sampled state feedback", run.state_feedback_loop),
+        ("output feedback, EKF", run.loop, False),
+        ("  same, input_output_resp.", run.loop, True),
+        ("output feedback, KF", run.replace(kind="kf").loop, False),
+        ("sampled state feedback", run.state_feedback_loop, False),
     ]
     print(f"paper scenario, {args.t_final:g} s at {1 / run.dt:g} Hz ({samples} samples), "
           f"{args.repeat} repeats; machine shared, so CPU time is shown too")
     print(f"{'loop':<24} {'wall best':>10} {'wall med':>10} {'cpu best':>10} "
           f"{'cpu med':>10}  {'us/sample':>9}")
-    for name, build in cases:
+    for name, build, generic in cases:
         loop = build()
-        times = [_run(loop, run) for _ in range(args.repeat)]
+        times = [_run(loop, run, generic) for _ in range(args.repeat)]
         walls, cpus = zip(*times)
         print(f"{name:<24} {min(walls):10.2f} {statistics.median(walls):10.2f} "
               f"{min(cpus):10.2f} {statistics.median(cpus):10.2f}  "
