@@ -17,10 +17,19 @@ from .analysis import (
     transfer_pair,
 )
 from .controllers import BacksteppingLaw, backstepping_controller
+from .estimation import KalmanEstimator, Sensors, kalman_estimator, sensors
 from .model import TLFMModel
 from .modes import ModeShapes, mode_shapes
+from .output_feedback import (
+    OutputFeedbackScenario,
+    SampledLoop,
+    output_feedback_loop,
+    paper_output_feedback,
+    sampled_state_feedback_loop,
+)
 from .parameters import TABLE2, TLFMParameters
 from .plant import TLFMPlant, plant
+from .sampled import SampledSystem, sampled
 from .scenarios import FusedClosedLoop, PaperScenario, closed_loop, paper_scenario
 from .signals import disturbance, measurement_noise
 from .uncertainty import UncertaintyBound, fit_uncertainty_bound, model_uncertainty
@@ -35,9 +44,14 @@ __all__ = [
     "BacksteppingLaw",
     "FusedClosedLoop",
     "GramianReport",
+    "KalmanEstimator",
     "ModalAnalysis",
     "ModeShapes",
+    "OutputFeedbackScenario",
     "PaperScenario",
+    "SampledLoop",
+    "SampledSystem",
+    "Sensors",
     "TABLE2",
     "TLFMModel",
     "TLFMParameters",
@@ -53,6 +67,7 @@ __all__ = [
     "fit_uncertainty_bound",
     "frequency_map",
     "gramian",
+    "kalman_estimator",
     "linearize",
     "linearize_along",
     "measurement_noise",
@@ -61,10 +76,15 @@ __all__ = [
     "model_uncertainty",
     "observability",
     "operating_point",
+    "output_feedback_loop",
+    "paper_output_feedback",
     "paper_scenario",
     "paper_trajectory",
     "plant",
     "rest_to_rest_trajectory",
+    "sampled",
+    "sampled_state_feedback_loop",
+    "sensors",
     "trajectory_system",
     "transfer_pair",
 ]

@@ -6,12 +6,20 @@ from .analysis import (
     plot_mode_shapes,
     plot_pole_zero,
 )
+from .estimation import (
+    plot_estimation_error,
+    plot_modal_estimates,
+    plot_tracking_comparison,
+)
 from .paper import plot_paper_figures
 
 __all__ = [
     "plot_bode_collocated_vs_tip",
+    "plot_estimation_error",
     "plot_frequency_map",
+    "plot_modal_estimates",
     "plot_mode_shapes",
     "plot_paper_figures",
     "plot_pole_zero",
+    "plot_tracking_comparison",
 ]
