@@ -182,23 +182,28 @@ def test_small_stiffness_error_destabilises_the_loop():
     nominal model; the lightly damped zero dynamics (zeta = 1 %) make that
     cancellation fragile.  With link 1 only 5 % softer than the model (the
     issue's example has 20 %), the loop is unstable: the linearisation has
-    an eigenvalue in the right half plane, and the simulation grows at that
-    rate."""
+    an eigenvalue in the right half plane, and a tiny deflection of the arm
+    held at its final configuration grows at that rate."""
     nominal = tlfm.TLFMParameters.paper()
     true = nominal.replace(EI1=0.95 * nominal.EI1)
     lam = np.linalg.eigvals(_closed_loop_jacobian(nominal, true))
     rate = lam.real.max()
     assert rate > 5.0
     assert np.linalg.eigvals(_closed_loop_jacobian(nominal, nominal)).real.max() < 0
-    scenario = tlfm.paper_scenario(t_final=2.0)
-    resp = scenario.simulate(plant_params=true, method="LSODA", step=1e-3)
+    final = np.array([np.pi / 4, np.pi / 6])
+    hold = tlfm.rest_to_rest_trajectory(final, final, duration=1.0)
+    loop = tlfm.closed_loop(tlfm.plant(true), tlfm.backstepping_controller(nominal), hold)
+    x0 = np.zeros(12)
+    x0[:2] = final
+    x0[2:6] = 1e-9
+    T = np.linspace(0, 0.8, 801)
+    resp = ct.input_output_response(loop, T, 0, x0, solve_ivp_method="RK45",
+                                    solve_ivp_kwargs=dict(rtol=1e-8, atol=1e-16))
     delta = np.abs(np.asarray(resp.states)[2:6]).max(axis=0)
-    t = resp.time
-    # Envelope growth between 1 s and 2 s matches the unstable eigenvalue.
-    early = delta[(t > 0.9) & (t < 1.1)].max()
-    late = delta[(t > 1.9)].max()
-    observed = np.log(late / early) / 1.0
-    assert observed == pytest.approx(rate, rel=0.25)
+    assert delta.max() < 1e-3                         # still in the linear regime
+    early = delta[(T >= 0.3) & (T < 0.4)].max()
+    late = delta[(T >= 0.7)].max()
+    assert np.log(late / early) / 0.4 == pytest.approx(rate, rel=0.1)
 
 
 def test_nominal_and_interconnected_loops_agree():

@@ -31,7 +31,8 @@ from .metrics import max_abs_after, settling_time, signal
 from .scenarios import PaperScenario, paper_scenario
 
 __all__ = ["PaperRun", "run_paper_variant", "paper_metrics", "paper_claims",
-           "reproduce_paper", "VARIANTS", "RTOL", "ATOL"]
+           "reproduce_paper", "robustness_margins", "closed_loop_abscissa",
+           "VARIANTS", "RTOL", "ATOL"]
 
 #: Solver tolerances of the reproduction: the paper's ode45 defaults (1e-3,
 #: 1e-6) cannot resolve the 1e-12 errors it reports.
@@ -47,6 +48,10 @@ VARIANTS = {
 TRACKING_TIME = 2.0
 #: Band of the settling and tracking criteria, as a fraction of travel.
 BAND = 0.02
+#: Parameters whose uncertainty the robustness claim is checked against.
+UNCERTAIN = ("EI1", "EI2", "Mp", "m1", "m2", "Jh1", "Jh2", "Beq1", "Beq2", "zeta")
+#: Single-parameter error the loop must tolerate for "robust" to hold.
+ROBUSTNESS_LEVEL = 0.10
 
 
 @dataclass(frozen=True)
@@ -268,6 +273,27 @@ def paper_claims(run, metrics=None):
         "holds": bool(holds),
         "explanation": why,
     })
+
+    # 6. Robustness to the uncertainty R of eq (4) (abstract, Theorem 1).
+    margins = robustness_margins(s)
+    worst = min(((abs(v), name, v) for name, pair in margins.items()
+                 for v in pair if v is not None), default=None)
+    holds = worst is None or worst[0] >= ROBUSTNESS_LEVEL
+    listed = ", ".join(f"{name} {v:+.1%}" for name, pair in margins.items()
+                       for v in pair if v is not None)
+    claims.append({
+        "claim": "the loop is robust to the model uncertainty of eq (4): every "
+                 f"single-parameter error up to {ROBUSTNESS_LEVEL:.0%} keeps it stable",
+        "paper": "robust",
+        "measured": None if worst is None else {"parameter": worst[1],
+                                                "relative_change": worst[2]},
+        "holds": bool(holds),
+        "explanation": (
+            "the nominal law cancels the elastic coupling N12 N22^-1 K22 delta; "
+            "with the flexible modes damped only by zeta, a small mismatch "
+            "moves poles of the linearised loop at the final configuration "
+            f"into the right half plane; destabilising errors: {listed or 'none'}"),
+    })
     return claims
 
 
@@ -277,6 +303,94 @@ def _reduced_inertia(run, k):
     nq = model.nq
     N = model.mass_matrix(np.asarray(run.response.states)[:nq, k])
     return N[:2, :2] - N[:2, 2:] @ np.linalg.solve(N[2:, 2:], N[2:, :2])
+
+
+def closed_loop_abscissa(scenario, plant_params):
+    """Largest real part of the loop's poles at the final configuration.
+
+    The plant (``plant_params``) is linearised with `tlfm.linearize`; the
+    nominal law's gain ``d tau / d x`` at rest on the final angles is taken
+    by complex step.
+
+    Parameters
+    ----------
+    scenario : PaperScenario
+        Its ``params`` are the controller's nominal model.
+    plant_params : TLFMParameters
+        The true arm.
+
+    Returns
+    -------
+    float
+        Negative for a stable loop.
+    """
+    from .analysis import linearize, operating_point
+
+    arm = scenario.plant(plant_params)
+    theta = scenario.trajectory.trajectory.final_value()
+    lin = linearize(arm, operating_point(arm, theta=theta), inputs="tau")
+    law = scenario.controller().law
+    x0 = np.asarray(lin.A).shape[0]
+    x = np.zeros(x0)
+    x[:2] = theta
+    reference = np.concatenate([theta, np.zeros(4)])
+    h = 1e-30
+    perturbed = x + 1j * h * np.eye(x0)
+    gain = (law(perturbed, np.broadcast_to(reference, (x0, 6)))[0].imag / h).T
+    A = np.asarray(lin.A) + np.asarray(lin.B) @ gain
+    return float(np.linalg.eigvals(A).real.max())
+
+
+def robustness_margins(scenario, parameters=UNCERTAIN, limit=1.0, tol=1e-3):
+    """Smallest single-parameter errors that destabilise the nominal loop.
+
+    For each parameter, the relative change of the true arm (the controller
+    keeps the nominal model) at which `closed_loop_abscissa` first becomes
+    positive, searched by bisection in each direction up to ``limit``.
+
+    Parameters
+    ----------
+    scenario : PaperScenario
+    parameters : sequence of str
+        Fields of `TLFMParameters`.
+    limit : float, default 1.0
+        Largest relative change searched (1.0 = +-100 %, capped so that
+        positive fields stay positive).
+    tol : float, default 1e-3
+        Bisection tolerance on the relative change.
+
+    Returns
+    -------
+    dict
+        ``{parameter: (lower, upper)}``: the destabilising relative changes
+        below and above nominal, None where the loop stays stable up to the
+        limit.
+    """
+    nominal = scenario.params
+    if closed_loop_abscissa(scenario, nominal) >= 0:
+        raise ValueError("the nominal loop is not stable at the final configuration")
+
+    def unstable(name, change):
+        value = getattr(nominal, name) * (1.0 + change)
+        return closed_loop_abscissa(scenario, nominal.replace(**{name: value})) >= 0
+
+    margins = {}
+    for name in parameters:
+        if getattr(nominal, name) == 0.0:
+            margins[name] = (None, None)
+            continue
+        found = []
+        for sign, reach in ((-1.0, min(limit, 0.99)), (1.0, limit)):
+            if not unstable(name, sign * reach):
+                found.append(None)
+                continue
+            lo, hi = 0.0, reach
+            while hi - lo > tol:
+                mid = 0.5 * (lo + hi)
+                lo, hi = (lo, mid) if unstable(name, sign * mid) else (mid, hi)
+            found.append(sign * hi)
+        margins[name] = tuple(found)
+    return margins
 
 
 def _fmt(values):

@@ -481,7 +481,9 @@ class PaperScenario:
             response = ct.input_output_response(
                 loop, T, 0.0, x0, solve_ivp_method=method,
                 solve_ivp_kwargs=dict(rtol=rtol, atol=atol))
-        except RuntimeError as exc:
+        except (RuntimeError, np.linalg.LinAlgError, FloatingPointError) as exc:
+            # RuntimeError: the solver gave up; the others: the state left
+            # the model's range (a diverging loop), detected in the model.
             raise RuntimeError(f"paper scenario integration failed: {exc}") from exc
         if progress is not None:
             progress(1.0)

@@ -1,0 +1,116 @@
+"""closed_loop: the fused system against python-control's interconnect."""
+
+import control as ct
+import numpy as np
+import pytest
+
+import tlfm
+
+KW = dict(solve_ivp_method="RK45", solve_ivp_kwargs=dict(rtol=1e-9, atol=1e-11))
+
+
+def _both(scenario, **blocks):
+    plant, ctrl, traj = scenario.plant(), scenario.controller(), scenario.trajectory
+    fused = tlfm.closed_loop(plant, ctrl, traj, fused=True, **blocks)
+    inter = tlfm.closed_loop(plant, ctrl, traj, fused=False, **blocks)
+    return fused, inter
+
+
+@pytest.mark.parametrize("blocks", [
+    dict(disturbance=tlfm.disturbance("sinusoid", [0.05, 0.02], frequency=1.5)),
+    dict(noise=tlfm.measurement_noise(["theta", "dtheta"], std=1e-4, dt=0.01, seed=2)),
+])
+def test_fused_equals_interconnect_with_disturbance_or_noise(blocks):
+    scenario = tlfm.paper_scenario(t_final=0.3)
+    fused, inter = _both(scenario, **blocks)
+    assert isinstance(fused, tlfm.FusedClosedLoop)
+    assert fused.output_labels == inter.output_labels
+    assert fused.input_labels == inter.input_labels == []
+    assert fused.state_labels[:12] == scenario.plant().state_labels
+    T = scenario.time_points(3e-3)
+    a = ct.input_output_response(fused, T, 0, scenario.initial_state, **KW)
+    b = ct.input_output_response(inter, T, 0, scenario.initial_state, **KW)
+    np.testing.assert_allclose(a.outputs, b.outputs, rtol=1e-6, atol=1e-9)
+
+
+def test_true_plant_different_from_the_nominal_model():
+    scenario = tlfm.paper_scenario(t_final=0.3)
+    true = scenario.params.replace(Mp=0.16, EI2=1.05 * scenario.params.EI2)
+    plant = tlfm.plant(true)
+    ctrl, traj = scenario.controller(), scenario.trajectory
+    T = scenario.time_points(3e-3)
+    a = ct.input_output_response(tlfm.closed_loop(plant, ctrl, traj), T, 0,
+                                 scenario.initial_state, **KW)
+    b = ct.input_output_response(tlfm.closed_loop(plant, ctrl, traj, fused=False), T, 0,
+                                 scenario.initial_state, **KW)
+    np.testing.assert_allclose(a.outputs, b.outputs, rtol=1e-6, atol=1e-9)
+
+
+def test_external_disturbance_input_and_params_override():
+    scenario = tlfm.paper_scenario(t_final=0.3)
+    fused, inter = _both(scenario)
+    assert fused.input_labels == ["tau_d[0]", "tau_d[1]"]
+    T = scenario.time_points(3e-3)
+    U = np.zeros((2, T.size))
+    U[0] = 0.05 * (T > 0.1)
+    kw = dict(params={"Mp": 0.2}, **KW)
+    a = ct.input_output_response(fused, T, U, scenario.initial_state, **kw)
+    b = ct.input_output_response(inter, T, U, scenario.initial_state, **kw)
+    np.testing.assert_allclose(a.outputs, b.outputs, rtol=1e-6, atol=1e-9)
+    # The override changed the plant only: the response differs from nominal.
+    c = ct.input_output_response(fused, T, U, scenario.initial_state, **KW)
+    assert np.abs(a.outputs[0] - c.outputs[0]).max() > 1e-5
+
+
+def test_every_signal_is_reachable_by_name():
+    loop = tlfm.paper_scenario().closed_loop(
+        disturbance=tlfm.disturbance("step", 0.1),
+        noise=tlfm.measurement_noise(["theta"], std=1e-4))
+    for name in ["tau[0]", "tau[1]", "e1[0]", "e2[1]", "V", "theta_d[1]", "ddtheta_d[0]",
+                 "y_tip[1]", "p_tip[0]", "delta[3]", "tau_d[1]", "theta_meas[0]"]:
+        assert name in loop.output_labels
+
+
+def test_mismatched_blocks_raise():
+    plant = tlfm.plant(n_modes=3)
+    ctrl = tlfm.backstepping_controller(n_modes=2)
+    with pytest.raises(ValueError, match="controller inputs .* are not plant outputs"):
+        tlfm.closed_loop(plant, ctrl, tlfm.paper_trajectory())
+    with pytest.raises(TypeError, match="plant must be a python-control system"):
+        tlfm.closed_loop("arm", ctrl, tlfm.paper_trajectory())
+    noise = tlfm.measurement_noise(["theta"], std=1e-3)
+    with pytest.raises(ValueError, match="fused=True needs"):
+        tlfm.closed_loop(tlfm.plant(), ct.nlsys(None, lambda t, x, u, p: u[:7],
+                                                inputs=ctrl.input_labels,
+                                                outputs=ctrl.output_labels),
+                         tlfm.paper_trajectory(), noise=noise, fused=True)
+
+
+def test_scenario_values_are_checked():
+    with pytest.raises(ValueError, match="t_final must be > 0"):
+        tlfm.paper_scenario(t_final=0.0)
+    with pytest.raises(ValueError, match="c1 must be positive definite"):
+        tlfm.paper_scenario(c1=(2.0, -1.0))
+    with pytest.raises(TypeError, match="params must be TLFMParameters"):
+        tlfm.paper_scenario(params={"Mp": 0.1})
+    with pytest.raises(ValueError, match="n_modes must be >= 1"):
+        tlfm.paper_scenario(n_modes=0)
+    with pytest.raises(ValueError, match="rtol must be > 0"):
+        tlfm.paper_scenario(t_final=0.1).simulate(rtol=0.0)
+
+
+def test_initial_state_reads_equation_26():
+    s = tlfm.paper_scenario()
+    np.testing.assert_array_equal(s.initial_state,
+                                  [0.01, 0.01, 0, 1e-4, 0, 1e-4] + [0] * 6)
+    three = tlfm.paper_scenario(n_modes=3).initial_state
+    np.testing.assert_array_equal(three[:8], [0.01, 0.01, 0, 1e-4, 0, 0, 1e-4, 0])
+
+
+def test_failed_integration_says_so():
+    # A 5 % softer link 1 destabilises the loop (see test_controller): the
+    # integration fails, and the error says which scenario and why.
+    s = tlfm.paper_scenario(t_final=6.0)
+    true = s.params.replace(EI1=0.95 * s.params.EI1)
+    with pytest.raises(RuntimeError, match="paper scenario integration failed"):
+        s.simulate(plant_params=true, step=1e-2, rtol=1e-6, atol=1e-9)
