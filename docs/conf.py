@@ -1,0 +1,130 @@
+"""Sphinx configuration of the tlfm documentation.
+
+Build with ``python -m sphinx -W --keep-going -b html docs docs/_build/html``.
+The build needs no network: the intersphinx inventories are written from the
+installed packages (``_ext/offline_inventories.py``), MathJax is served from
+the ``sphinx-mathjax-offline`` package, and the API reference is generated
+from the package's ``__all__`` lists (``_ext/api_reference.py``).
+"""
+
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE / "_ext"))
+# Build from a source checkout without installing the package.
+sys.path.insert(0, str(HERE.parent / "src"))
+
+import control  # noqa: E402
+import tlfm  # noqa: E402
+from api_reference import api_sections, resolve  # noqa: E402
+
+# -- Project -----------------------------------------------------------------
+project = "tlfm"
+author = "the tlfm developers"
+copyright = "2026, the tlfm developers"
+release = tlfm.__version__
+version = ".".join(release.split(".")[:2])
+
+# -- General -----------------------------------------------------------------
+extensions = [
+    "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
+    "sphinx.ext.intersphinx",
+    "sphinx.ext.mathjax",
+    "sphinx-mathjax-offline",
+    "numpydoc",
+    "sphinx_gallery.gen_gallery",
+    "matplotlib.sphinxext.plot_directive",
+    "offline_inventories",
+    "api_reference",
+    "tlfm_tables",
+]
+templates_path = ["_templates"]
+# sphinx-gallery's timing pages load their table styling from a CDN: leave them
+# out, so that the site works offline (the times are printed during the build).
+exclude_patterns = ["_build", "**.ipynb_checkpoints", "sg_execution_times.rst",
+                    "auto_examples/sg_execution_times.rst"]
+# `name` in docstrings and pages is a cross-reference, as in numpy and
+# python-control; an unresolved one is shown as code.
+default_role = "py:obj"
+# Warnings fail the build (-W), so nothing is left to be silenced here.
+nitpicky = False
+
+# -- Autodoc, autosummary, numpydoc ------------------------------------------
+autosummary_generate = True
+autodoc_typehints = "none"
+autodoc_member_order = "bysource"
+numpydoc_show_class_members = False
+numpydoc_class_members_toctree = False
+numpydoc_xref_param_type = True
+# Link only the types listed here (words such as "shape" or "optional" in a
+# type description are not names).
+numpydoc_xref_ignore = "all"
+
+
+def _type_aliases():
+    aliases = {"ndarray": "numpy.ndarray", "array_like": ":term:`numpy:array_like`"}
+    for sec in api_sections():
+        for name in sec.names:
+            if isinstance(resolve(f"tlfm.{name}"), type):
+                aliases[name.rsplit(".", 1)[-1]] = f"tlfm.{name}"
+                aliases[f"tlfm.{name}"] = f"tlfm.{name}"
+    for name in dir(control):
+        if isinstance(getattr(control, name), type) and not name.startswith("_"):
+            aliases[f"control.{name}"] = f"control.{name}"
+    return aliases
+
+
+numpydoc_xref_aliases = _type_aliases()
+
+# -- Cross-references to other projects (inventories written offline) --------
+intersphinx_mapping = {
+    "python": ("https://docs.python.org/3/", None),
+    "numpy": ("https://numpy.org/doc/stable/", None),
+    "scipy": ("https://docs.scipy.org/doc/scipy/", None),
+    "matplotlib": ("https://matplotlib.org/stable/", None),
+    "control": (f"https://python-control.readthedocs.io/en/{control.__version__}/",
+                None),
+}
+
+# -- Gallery -----------------------------------------------------------------
+sphinx_gallery_conf = {
+    "examples_dirs": "../examples",
+    "gallery_dirs": "auto_examples",
+    "filename_pattern": r"/plot_",
+    "within_subsection_order": "gallery_order.ExampleOrder",
+    "doc_module": ("tlfm",),
+    "backreferences_dir": "api/backreferences",
+    "reference_url": {"tlfm": None},
+    "image_scrapers": ("matplotlib",),
+    "remove_config_comments": True,
+    "capture_repr": (),
+    "min_reported_time": 1,
+    "show_memory": False,
+    "plot_gallery": "True",
+}
+
+# -- Figures drawn at build time (``.. plot::``) -------------------------------
+plot_include_source = False
+plot_html_show_source_link = False
+plot_html_show_formats = False
+plot_formats = [("png", 150)]
+plot_rcparams = {"figure.dpi": 100}
+
+# -- HTML --------------------------------------------------------------------
+html_theme = "pydata_sphinx_theme"
+html_title = f"tlfm {release}"
+html_static_path = ["_static"]
+html_css_files = ["tlfm.css"]
+html_theme_options = {
+    "show_toc_level": 2,
+    "navigation_with_keys": False,
+    "header_links_before_dropdown": 6,
+    "secondary_sidebar_items": ["page-toc", "sourcelink"],
+    "footer_start": ["copyright"],
+    "footer_end": ["sphinx-version"],
+}
+# The narrative pages (top level) have no sub-pages to navigate: no left
+# sidebar.  The gallery and the API reference keep theirs.
+html_sidebars = {"*": []}
