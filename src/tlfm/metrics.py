@@ -43,6 +43,15 @@ def signal(response, base):
     ------
     ValueError
         If the response has no output of that name.
+
+    Examples
+    --------
+    >>> import control as ct, numpy as np, tlfm
+    >>> from tlfm.metrics import signal
+    >>> arm = tlfm.plant()
+    >>> response = ct.input_output_response(arm, np.linspace(0, 0.1, 11), 0.0)
+    >>> signal(response, "y_tip").shape
+    (2, 11)
     """
     labels = list(response.output_labels)
     if base in labels:
@@ -70,13 +79,55 @@ def _time_and_values(t, y):
 
 
 def iae(t, e):
-    r"""Integral of absolute error :math:`\int |e|\,dt` along the last axis."""
+    r"""Integral of absolute error :math:`\int |e|\,dt` along the last axis.
+
+    Parameters
+    ----------
+    t : array_like, shape (T,)
+        Sample times [s], increasing.
+    e : array_like, shape (..., T)
+        Error samples, time last.
+
+    Returns
+    -------
+    ndarray, shape (...)
+        Trapezoidal integral, in the unit of ``e`` times seconds.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tlfm.metrics import iae
+    >>> t = np.linspace(0.0, 2.0, 2001)
+    >>> round(float(iae(t, np.sin(np.pi * t))), 4)       # 4 / pi
+    1.2732
+    """
     t, e = _time_and_values(t, e)
     return np.trapezoid(np.abs(e), t, axis=-1)
 
 
 def ise(t, e):
-    r"""Integral of squared error :math:`\int e^2\,dt` along the last axis."""
+    r"""Integral of squared error :math:`\int e^2\,dt` along the last axis.
+
+    Parameters
+    ----------
+    t : array_like, shape (T,)
+        Sample times [s], increasing.
+    e : array_like, shape (..., T)
+        Error samples, time last.
+
+    Returns
+    -------
+    ndarray, shape (...)
+        Trapezoidal integral, in the unit of ``e`` squared times seconds.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tlfm.metrics import ise
+    >>> t = np.linspace(0.0, 10.0, 10001)
+    >>> round(float(ise(t, np.exp(-t))), 6)              # (1 - e^-20) / 2
+    0.5
+    """
     t, e = _time_and_values(t, e)
     return np.trapezoid(e * e, t, axis=-1)
 
@@ -91,14 +142,70 @@ def _after(t, y, t0):
 
 
 def max_abs_after(t, y, t0):
-    """Largest ``|y|`` over samples with ``t >= t0``, along the last axis."""
+    """Largest ``|y|`` over samples with ``t >= t0``, along the last axis.
+
+    Parameters
+    ----------
+    t : array_like, shape (T,)
+        Sample times [s], increasing.
+    y : array_like, shape (..., T)
+        Samples, time last.
+    t0 : float
+        First time included [s].
+
+    Returns
+    -------
+    ndarray, shape (...)
+
+    Raises
+    ------
+    ValueError
+        If no sample is at or after ``t0``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tlfm.metrics import max_abs_after
+    >>> t = np.linspace(0.0, 4.0, 401)
+    >>> float(max_abs_after(t, np.exp(-t), 2.0)) == float(np.exp(-2.0))
+    True
+    """
     _, y = _after(t, y, t0)
     return np.abs(y).max(axis=-1)
 
 
 def rms_after(t, y, t0):
-    r"""Root mean square of ``y`` over ``t >= t0``, :math:`\sqrt{\frac{1}{T}
-    \int y^2 dt}` (trapezoidal)."""
+    r"""Root mean square of ``y`` over the samples with ``t >= t0``.
+
+    :math:`\sqrt{\frac{1}{T}\int y^2\,dt}` over the window, by the
+    trapezoidal rule.
+
+    Parameters
+    ----------
+    t : array_like, shape (T,)
+        Sample times [s], increasing.
+    y : array_like, shape (..., T)
+        Samples, time last.
+    t0 : float
+        Start of the window [s].
+
+    Returns
+    -------
+    ndarray, shape (...)
+
+    Raises
+    ------
+    ValueError
+        If no sample is at or after ``t0``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tlfm.metrics import rms_after
+    >>> t = np.linspace(0.0, 2.0, 2001)
+    >>> round(float(rms_after(t, np.sin(2 * np.pi * t), 1.0)), 6)   # 1/sqrt(2)
+    0.707107
+    """
     t, y = _after(t, y, t0)
     if t.size == 1:
         return np.abs(y[..., 0])
@@ -113,10 +220,13 @@ def settling_time(t, y, final, initial, band=0.02):
     Parameters
     ----------
     t : array_like, shape (T,)
+        Sample times [s], increasing.
     y : array_like, shape (k, T) or (T,)
+        Samples, time last.
     final, initial : array_like, shape (k,) or scalar
         Final value :math:`y_f` and initial value :math:`y_0` of each row.
     band : float, default 0.02
+        Half-width of the band as a fraction of the travel.
 
     Returns
     -------
@@ -124,6 +234,15 @@ def settling_time(t, y, final, initial, band=0.02):
         The first sample time after the last sample outside the band (``t[0]``
         if never outside); NaN if the last sample is outside the band (not
         settled within the record).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tlfm.metrics import settling_time
+    >>> t = np.linspace(0.0, 5.0, 5001)
+    >>> y = 1.0 - np.exp(-2.0 * t)           # leaves the 2 % band at ln(50)/2
+    >>> round(float(settling_time(t, y, final=1.0, initial=0.0)), 3)
+    1.957
     """
     t, y = _time_and_values(t, y)
     band = check_real("band", band, positive=True)
@@ -144,6 +263,28 @@ def settling_time(t, y, final, initial, band=0.02):
 
 
 def control_energy(t, tau):
-    r"""Control energy :math:`\int \tau^\top \tau\,dt` (summed over the first axis)."""
+    r"""Control energy :math:`\int \tau^\top \tau\,dt`.
+
+    Parameters
+    ----------
+    t : array_like, shape (T,)
+        Sample times [s], increasing.
+    tau : array_like, shape (k, T) or (T,)
+        Torques [N m], one row per joint, time last; the rows are summed.
+
+    Returns
+    -------
+    float
+        [N² m² s], by the trapezoidal rule.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tlfm.metrics import control_energy
+    >>> t = np.linspace(0.0, 2.0, 201)
+    >>> tau = np.vstack([np.ones_like(t), 2.0 * np.ones_like(t)])
+    >>> round(float(control_energy(t, tau)), 9)          # (1 + 4) * 2 s
+    10.0
+    """
     t, tau = _time_and_values(t, tau)
     return np.trapezoid(np.sum(np.atleast_2d(tau) ** 2, axis=0), t)

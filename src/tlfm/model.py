@@ -76,12 +76,23 @@ def tip_bodies(params):
     Parameters
     ----------
     params : TLFMParameters
+        The arm.
 
     Returns
     -------
     tuple of two (mass, first_moment, inertia) tuples
         Mass [kg], first moment about the tip along the link axis [kg m] and
         rotary inertia about the tip [kg m^2].
+
+    Examples
+    --------
+    >>> from tlfm import TLFMParameters
+    >>> from tlfm.model import tip_bodies
+    >>> link1, link2 = tip_bodies(TLFMParameters.paper())
+    >>> link2                     # the payload: 0.145 kg, no rotary inertia
+    (0.145, 0.0, 0.0)
+    >>> round(link1[0], 4)        # link 2 and payload (hub 2 is massless)
+    0.1985
     """
     p = params
     mass1 = p.mh2 + p.m2 + p.Mp
@@ -539,6 +550,7 @@ class TLFMModel:
         Parameters
         ----------
         q, qd : array_like, shape (..., nq)
+            Coordinates and velocities.
 
         Returns
         -------
@@ -554,6 +566,7 @@ class TLFMModel:
         Parameters
         ----------
         q : array_like, shape (..., nq)
+            Coordinates.
 
         Returns
         -------
@@ -569,6 +582,7 @@ class TLFMModel:
         Parameters
         ----------
         q, qd : array_like, shape (..., nq)
+            Coordinates and velocities.
 
         Returns
         -------
@@ -582,11 +596,12 @@ class TLFMModel:
         Parameters
         ----------
         q : array_like, shape (..., nq)
+            Coordinates.
 
         Returns
         -------
         ndarray, shape (..., 2)
-            [rad]
+            Angles [rad] of link 1 and link 2.
         """
         q = self._q("q", q)
         return self._checked(self._tip_deflection(q), q=q)
@@ -605,6 +620,7 @@ class TLFMModel:
         Parameters
         ----------
         q : array_like, shape (..., nq)
+            Coordinates.
 
         Returns
         -------
@@ -647,6 +663,7 @@ class TLFMModel:
         Parameters
         ----------
         other : TLFMModel
+            The model to compare with.
 
         Returns
         -------

@@ -118,7 +118,7 @@ def _quadrature(n_points):
 class ModalIntegrals:
     r"""Dimensionless modal integrals of one link's shapes (on :math:`\xi`).
 
-    Attributes
+    Parameters
     ----------
     mass : ndarray, shape (n, n)
         :math:`\int_0^1 \phi_j\phi_k\,d\xi` (identity for clamped-free shapes).
@@ -130,6 +130,16 @@ class ModalIntegrals:
         :math:`\int_0^1 \phi_j''\phi_k''\,d\xi`.
     tip_value, tip_slope : ndarray, shape (n,)
         :math:`\phi_j(1)` and :math:`\phi_j'(1)`.
+
+    Examples
+    --------
+    >>> from tlfm import mode_shapes
+    >>> integrals = mode_shapes(2).integrals
+    >>> integrals.mass.round(12)          # clamped-free shapes: orthonormal
+    array([[1., 0.],
+           [0., 1.]])
+    >>> integrals.tip_value.round(12)
+    array([2., 2.])
     """
 
     mass: np.ndarray
@@ -146,7 +156,7 @@ class ModeShapes:
 
     Create it with `mode_shapes`.  Calling it evaluates the shapes.
 
-    Attributes
+    Parameters
     ----------
     kind : str
         ``"clamped-free"`` or ``"clamped-mass"``.
@@ -160,6 +170,18 @@ class ModeShapes:
         :math:`(M/m,\ S/(mL),\ J/(mL^2))` of the tip body.
     integrals : ModalIntegrals
         Modal integrals, computed once by Gauss-Legendre quadrature.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tlfm import mode_shapes
+    >>> shapes = mode_shapes(2)
+    >>> shapes(1.0).round(6)                      # positive tip values
+    array([2., 2.])
+    >>> bool(np.abs(shapes(0.0)).max() < 1e-12)   # clamped root ...
+    True
+    >>> bool(np.abs(shapes(0.0, derivative=1)).max() < 1e-12)   # ... no slope
+    True
     """
 
     kind: str

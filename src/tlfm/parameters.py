@@ -279,9 +279,21 @@ class TLFMParameters:
     def replace(self, **changes):
         """A copy with some fields changed (`dataclasses.replace`).
 
+        Parameters
+        ----------
+        **changes
+            New values of fields, by name; they are validated as at
+            construction.
+
         Returns
         -------
         TLFMParameters
+
+        Examples
+        --------
+        >>> from tlfm import TLFMParameters
+        >>> TLFMParameters.paper().replace(Mp=0.3, zeta=0.02).Mp
+        0.3
         """
         return dataclasses.replace(self, **changes)
 

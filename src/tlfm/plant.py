@@ -31,6 +31,19 @@ class ModelCache:
     base : TLFMModel
         The model built at construction; its parameters fill in any field a
         ``params`` dict lacks.
+    maxsize : int, default 16
+        Models kept; the oldest is dropped beyond that.
+
+    Examples
+    --------
+    >>> from tlfm import TLFMModel
+    >>> from tlfm.plant import ModelCache
+    >>> models = ModelCache(TLFMModel())
+    >>> heavy = models({"Mp": 0.3})
+    >>> heavy.params.Mp, heavy is models({"Mp": 0.3})
+    (0.3, True)
+    >>> heavy.same_basis(models.base)
+    True
     """
 
     def __init__(self, base, maxsize=16):
@@ -48,7 +61,19 @@ class ModelCache:
             return tuple(map(params.get, _FIELDS))
 
     def __call__(self, params):
-        """The model for a ``params`` dict (unknown keys are ignored)."""
+        """The model for a ``params`` dict (unknown keys are ignored).
+
+        Parameters
+        ----------
+        params : mapping
+            Field values of `TLFMParameters` by name (python-control's
+            merged ``params`` dict of a simulation).
+
+        Returns
+        -------
+        TLFMModel
+            In the basis of ``base``.
+        """
         key = self._key_of(params)
         if key == self._key:
             return self._model
@@ -67,13 +92,29 @@ class ModelCache:
 class TLFMPlant(NonlinearIOSystem):
     """A `control.NonlinearIOSystem` of the arm that also carries its model.
 
-    Create it with `plant`.
+    Create it with `plant`, which documents the ports and the equation.
+
+    Parameters
+    ----------
+    model : TLFMModel
+        The model built from the construction parameters; ``params=`` at
+        simulation time builds others in the same basis.
+    name : str, default "tlfm"
+        System name.
 
     Attributes
     ----------
     model : TLFMModel
         The model built from the construction parameters.
     n_modes : int
+        Assumed modes per link.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> arm = tlfm.plant(n_modes=1)
+    >>> arm.model.nq, arm.nstates, arm.input_labels
+    (4, 8, ['tau[0]', 'tau[1]', 'tau_d[0]', 'tau_d[1]'])
     """
 
     def __init__(self, model, name="tlfm"):
@@ -107,14 +148,24 @@ class TLFMPlant(NonlinearIOSystem):
 
         Parameters
         ----------
-        theta, dtheta : array_like, shape (2,)
-            Joint angles [rad] and rates [rad/s].
-        delta, ddelta : array_like, shape (2 * n_modes,), optional
-            Modal coordinates [m] and their rates [m/s].
+        theta : array_like, shape (2,)
+            Joint angles [rad].
+        delta : array_like, shape (2 * n_modes,), optional
+            Modal coordinates [m].
+        dtheta : array_like, shape (2,)
+            Joint rates [rad/s].
+        ddelta : array_like, shape (2 * n_modes,), optional
+            Modal rates [m/s].
 
         Returns
         -------
         ndarray, shape (2 * nq,)
+
+        Examples
+        --------
+        >>> import tlfm
+        >>> tlfm.plant(n_modes=1).state_vector(theta=[0.1, 0.2], dtheta=[1, 0])
+        array([0.1, 0.2, 0. , 0. , 1. , 0. , 0. , 0. ])
         """
         return _state_vector(self.model.n_modes, theta, delta, dtheta, ddelta)
 

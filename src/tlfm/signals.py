@@ -44,7 +44,30 @@ def _pair(name, value):
 class DisturbanceSignal:
     r"""A disturbance torque :math:`\tau_d(t)` on both joints.
 
-    Create it with `disturbance`; ``block.signal`` is this object.
+    Create it with `disturbance` (which checks the arguments and documents
+    the waveforms); ``block.signal`` is this object.
+
+    Parameters
+    ----------
+    kind : str
+        One of `DISTURBANCE_KINDS`, or ``"callable"``.
+    amplitude : ndarray, shape (2,)
+        Amplitude per joint [N m].
+    start, frequency, phase, duration, bandwidth : float
+        Onset [s], sinusoid frequency [Hz] and phase [rad], pulse length [s],
+        random bandwidth [Hz].
+    seed : int
+        Seed of the random waveform.
+    function : callable or None
+        ``f(t) -> (2,)`` for ``kind="callable"``.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> pulse = tlfm.disturbance("pulse", [0.2, 0.0], start=1.0, duration=0.5)
+    >>> pulse.signal.evaluate([0.9, 1.2, 1.6])
+    array([[0. , 0.2, 0. ],
+           [0. , 0. , 0. ]])
     """
 
     def __init__(self, kind, amplitude, start, frequency, phase, duration,
@@ -68,11 +91,12 @@ class DisturbanceSignal:
         Parameters
         ----------
         t : float or array_like
+            Time(s) [s].
 
         Returns
         -------
         ndarray, shape ``(2,) + np.shape(t)``
-            [N m]
+            Torques [N m] of joint 1 and joint 2.
         """
         t = np.asarray(t, dtype=float)
         a = self.amplitude.reshape((2,) + (1,) * t.ndim)
@@ -95,7 +119,23 @@ class DisturbanceSignal:
         return out
 
     def at(self, t):
-        """Disturbance at one time, as a length-2 array (fast path)."""
+        """Disturbance at one time, as a length-2 array (fast path).
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+
+        Returns
+        -------
+        ndarray, shape (2,)
+            Torques [N m].
+
+        Raises
+        ------
+        ValueError
+            If a user callable does not return two values.
+        """
         if self._function is not None:
             value = np.asarray(self._function(t), dtype=float)
             if value.shape != (2,):
@@ -141,6 +181,7 @@ def disturbance(kind="constant", amplitude=0.0, *, start=0.0, frequency=1.0,
     seed : int, default 0
         Seed of the random disturbance.
     name : str, default "disturbance"
+        System name.
 
     Returns
     -------
@@ -212,6 +253,26 @@ class MeasurementNoise:
     noise of sample ``k`` (time ``k dt <= t < (k + 1) dt``) is drawn from a
     generator seeded by ``(seed, k // 4096)``, so any time is reproducible
     without simulating from zero.
+
+    Parameters
+    ----------
+    signals : list of str
+        Names of the corrupted signals (expanded, e.g. ``theta[0]``).
+    std : ndarray, shape (len(signals),)
+        Standard deviation of each signal's noise.
+    dt : float
+        Hold time [s].
+    seed : int
+        Seed.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> noise = tlfm.measurement_noise(["theta[1]"], std=1e-3, dt=0.01).noise
+    >>> bool(noise.at(0.012) == noise.at(0.019))      # held over a sample
+    True
+    >>> bool(noise.at(0.012) == noise.at(0.021))
+    False
     """
 
     _BLOCK = 4096
@@ -232,14 +293,34 @@ class MeasurementNoise:
         return block
 
     def at(self, t):
-        """Noise vector at time ``t`` (one entry per signal)."""
+        """Noise vector at time ``t`` (one entry per signal).
+
+        Parameters
+        ----------
+        t : float
+            Time [s]; negative times read sample 0.
+
+        Returns
+        -------
+        ndarray, shape (len(signals),)
+        """
         k = math.floor(t / self.dt + 1e-9)
         if k < 0:
             k = 0
         return self._block(k // self._BLOCK)[k % self._BLOCK]
 
     def evaluate(self, t):
-        """Noise at times ``t``, shape ``(n_signals,) + np.shape(t)``."""
+        """Noise at times ``t``.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time(s) [s].
+
+        Returns
+        -------
+        ndarray, shape ``(len(signals),) + np.shape(t)``
+        """
         t = np.asarray(t, dtype=float)
         flat = [self.at(float(tj)) for tj in t.reshape(-1)]
         return np.array(flat).T.reshape((len(self.signals),) + t.shape)
@@ -261,9 +342,11 @@ def measurement_noise(signals=("theta",), std=1e-4, *, dt=1e-3, seed=0,
     dt : float, default 1e-3
         Hold time [s]: the noise is constant on each ``[k dt, (k+1) dt)``.
     seed : int, default 0
+        Seed of the noise: the same seed gives the same noise.
     n_modes : int, default 2
         Modes per link (to expand ``"delta"`` and ``"ddelta"``).
     name : str, default "noise"
+        System name.
 
     Returns
     -------

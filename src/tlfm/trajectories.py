@@ -33,7 +33,25 @@ _OUTPUTS = indexed("theta_d", 2) + indexed("dtheta_d", 2) + indexed("ddtheta_d",
 class Trajectory:
     """A twice-differentiable desired trajectory of both joints.
 
-    Subclasses implement `evaluate`.
+    Subclasses implement `evaluate` and `final_value`; `trajectory_system`
+    wraps one as a python-control block.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tlfm.trajectories import Trajectory
+    >>> class Ramp(Trajectory):
+    ...     def evaluate(self, t):
+    ...         t = np.asarray(t, dtype=float)
+    ...         one = np.ones_like(t)
+    ...         return np.stack([np.stack([t, 2 * t]), np.stack([one, 2 * one]),
+    ...                          np.zeros((2,) + t.shape)])
+    ...     def final_value(self):
+    ...         return np.array([np.inf, np.inf])
+    >>> Ramp()(1.5)                 # angles, rates, accelerations
+    array([[1.5, 3. ],
+           [1. , 2. ],
+           [0. , 0. ]])
     """
 
     def evaluate(self, t):
@@ -53,6 +71,17 @@ class Trajectory:
         raise NotImplementedError
 
     def __call__(self, t):
+        """Same as `evaluate`.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time(s) [s].
+
+        Returns
+        -------
+        ndarray, shape ``(3, 2) + np.shape(t)``
+        """
         return self.evaluate(t)
 
     def final_value(self):
@@ -77,6 +106,15 @@ class ExponentialTrajectory(Trajectory):
     amplitudes, rates : array_like, shape (2, K)
         :math:`a_{ik}` [rad] and :math:`\lambda_{ik}` [1/s]; rates must be
         negative for the trajectory to settle.
+
+    Examples
+    --------
+    >>> from tlfm.trajectories import ExponentialTrajectory
+    >>> traj = ExponentialTrajectory([1.0, 0.5], [[-1.0], [-0.5]], [[-2.0], [-2.0]])
+    >>> traj.evaluate(0.0)       # starts at rest at zero
+    array([[ 0.,  0.],
+           [ 2.,  1.],
+           [-4., -2.]])
     """
 
     def __init__(self, constants, amplitudes, rates):
@@ -127,6 +165,25 @@ class QuinticTrajectory(Trajectory):
               + 6 s^5), \qquad s = \mathrm{clip}((t - t_0)/T, 0, 1)
 
     Zero velocity and acceleration at both ends; constant outside.
+
+    Parameters
+    ----------
+    start, stop : array_like, shape (2,)
+        Initial and final joint angles [rad].
+    duration : float
+        Move time :math:`T` [s], > 0.
+    t0 : float, default 0
+        Start time [s].
+
+    Examples
+    --------
+    >>> from tlfm.trajectories import QuinticTrajectory
+    >>> move = QuinticTrajectory([0.0, 0.0], [1.0, 2.0], duration=2.0)
+    >>> move.evaluate(1.0)[0]           # half way at half time
+    array([0.5, 1. ])
+    >>> move.evaluate(2.0)[1:]          # at rest at the end
+    array([[0., 0.],
+           [0., 0.]])
     """
 
     def __init__(self, start, stop, duration, t0=0.0):
@@ -161,6 +218,18 @@ class CallableTrajectory(Trajectory):
         Each maps a time [s] to a length-2 array (rad, rad/s, rad/s²).
     final : array_like, shape (2,), optional
         Settling value (for metrics); ``position`` at a late time if None.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tlfm.trajectories import CallableTrajectory
+    >>> wave = CallableTrajectory(lambda t: [np.sin(t), 0.0],
+    ...                           lambda t: [np.cos(t), 0.0],
+    ...                           lambda t: [-np.sin(t), 0.0], final=[0.0, 0.0])
+    >>> wave.evaluate([0.0, np.pi / 2]).round(12)[:, 0]   # joint 1
+    array([[ 0.,  1.],
+           [ 1.,  0.],
+           [-0., -1.]])
     """
 
     def __init__(self, position, velocity, acceleration, final=None):
@@ -201,13 +270,23 @@ def trajectory_system(trajectory, name="trajectory"):
     Parameters
     ----------
     trajectory : Trajectory
+        The signals to output.
     name : str, default "trajectory"
+        System name.
 
     Returns
     -------
     control.NonlinearIOSystem
         No inputs, no states; outputs ``theta_d[0..1]``, ``dtheta_d[0..1]``,
         ``ddtheta_d[0..1]``.  The `Trajectory` is ``.trajectory``.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> from tlfm.trajectories import QuinticTrajectory
+    >>> block = tlfm.trajectory_system(QuinticTrajectory([0, 0], [1, 1], 2.0))
+    >>> block.output(1.0, [], [])
+    array([0.5   , 0.5   , 0.9375, 0.9375, 0.    , 0.    ])
     """
     if not isinstance(trajectory, Trajectory):
         raise TypeError(f"trajectory must be a Trajectory, got {trajectory!r}")
@@ -236,6 +315,7 @@ def paper_trajectory(name="trajectory"):
     Parameters
     ----------
     name : str, default "trajectory"
+        System name.
 
     Returns
     -------
@@ -268,10 +348,20 @@ def rest_to_rest_trajectory(start, stop, duration, t0=0.0, name="trajectory"):
     t0 : float, default 0
         Start time [s].
     name : str, default "trajectory"
+        System name.
 
     Returns
     -------
     control.NonlinearIOSystem
+        Static; outputs ``theta_d[i]``, ``dtheta_d[i]``, ``ddtheta_d[i]``
+        of the quintic `QuinticTrajectory`, ``.trajectory``.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> move = tlfm.rest_to_rest_trajectory([0, 0], [1.0, 0.5], duration=2.0)
+    >>> move.trajectory.evaluate(2.0)[0]
+    array([1. , 0.5])
     """
     return trajectory_system(QuinticTrajectory(start, stop, duration, t0),
                              name=name)
@@ -281,9 +371,29 @@ def custom_trajectory(position, velocity, acceleration, final=None,
                       name="trajectory"):
     """A trajectory block from user callables (see `CallableTrajectory`).
 
+    Parameters
+    ----------
+    position, velocity, acceleration : callable
+        Each maps a time [s] to a length-2 array (rad, rad/s, rad/s²); the
+        three must be consistent (the controller uses all of them).
+    final : array_like, shape (2,), optional
+        Settling value (for metrics); ``position`` at a late time if None.
+    name : str, default "trajectory"
+        System name.
+
     Returns
     -------
     control.NonlinearIOSystem
+        Static; outputs ``theta_d[i]``, ``dtheta_d[i]``, ``ddtheta_d[i]``.
+
+    Examples
+    --------
+    >>> import numpy as np, tlfm
+    >>> hold = tlfm.custom_trajectory(lambda t: [0.5, 0.2],
+    ...                               lambda t: [0.0, 0.0],
+    ...                               lambda t: [0.0, 0.0])
+    >>> hold.output(3.0, [], [])
+    array([0.5, 0.2, 0. , 0. , 0. , 0. ])
     """
     return trajectory_system(
         CallableTrajectory(position, velocity, acceleration, final), name=name)

@@ -64,6 +64,19 @@ def model_uncertainty(nominal, true, q, qd, qdd):
     ------
     ValueError
         If the shapes are wrong or the two models use different bases.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tlfm import TLFMModel, model_uncertainty
+    >>> nominal = TLFMModel()
+    >>> heavier = nominal.params.replace(Mp=0.2)
+    >>> q = np.zeros(nominal.nq); qdd = np.r_[1.0, 0.0, np.zeros(4)]
+    >>> R = model_uncertainty(nominal, heavier, q, q, qdd)
+    >>> R.shape, bool(np.abs(R[0]) > 0)      # the extra payload resists
+    ((6,), True)
+    >>> float(np.abs(model_uncertainty(nominal, nominal.params, q, q, qdd)).max())
+    0.0
     """
     true = _true_model(nominal, true)
     x = nominal._state(q, qd)
@@ -76,13 +89,22 @@ def model_uncertainty(nominal, true, q, qd, qdd):
 
 @dataclass(frozen=True)
 class UncertaintyBound:
-    r"""Coefficients of :math:`\|R\| \le \alpha_0 + \alpha_1\|q\| + \alpha_2
-    \|\dot q\|^2` (eq 5 read as an inequality).
+    r"""The bound of eq (5), read as an inequality.
 
-    Attributes
+    :math:`\|R\| \le \alpha_0 + \alpha_1\|q\| + \alpha_2\|\dot q\|^2`;
+    `fit_uncertainty_bound` computes the coefficients.
+
+    Parameters
     ----------
     alpha0, alpha1, alpha2 : float
         Non-negative coefficients.
+
+    Examples
+    --------
+    >>> from tlfm import UncertaintyBound
+    >>> bound = UncertaintyBound(0.1, 2.0, 0.5)
+    >>> float(bound([3.0, 4.0], [1.0, 1.0]))      # 0.1 + 2 * 5 + 0.5 * 2
+    11.1
     """
 
     alpha0: float
@@ -90,7 +112,17 @@ class UncertaintyBound:
     alpha2: float
 
     def __call__(self, q, qd):
-        """The bound at states ``(q, qd)`` (arrays of shape (..., nq))."""
+        """The bound at states ``(q, qd)``.
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (..., nq)
+            Coordinates and velocities.
+
+        Returns
+        -------
+        ndarray, shape (...)
+        """
         q, qd = np.asarray(q, float), np.asarray(qd, float)
         return (self.alpha0 + self.alpha1 * np.linalg.norm(q, axis=-1)
                 + self.alpha2 * np.sum(qd * qd, axis=-1))
@@ -113,7 +145,9 @@ def fit_uncertainty_bound(nominal, true, q, qd, qdd):
     Parameters
     ----------
     nominal : TLFMModel
+        The model the controller knows.
     true : TLFMModel or TLFMParameters
+        The true arm, in the nominal model's basis.
     q, qd, qdd : array_like, shape (K, nq)
         Samples along a trajectory of the true arm.
 
@@ -125,6 +159,19 @@ def fit_uncertainty_bound(nominal, true, q, qd, qdd):
     ------
     ValueError
         If the samples are not a (K, nq) array or the programme fails.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tlfm import TLFMModel, fit_uncertainty_bound, model_uncertainty
+    >>> nominal = TLFMModel()
+    >>> true = nominal.params.replace(Mp=0.2, Beq1=4.4)
+    >>> rng = np.random.default_rng(0)
+    >>> q, qd, qdd = (rng.normal(scale=s, size=(200, nominal.nq)) for s in (0.5, 1.0, 5.0))
+    >>> bound = fit_uncertainty_bound(nominal, true, q, qd, qdd)
+    >>> R = model_uncertainty(nominal, true, q, qd, qdd)
+    >>> bool(np.all(np.linalg.norm(R, axis=-1) <= bound(q, qd) * (1 + 1e-9)))
+    True
     """
     q = np.asarray(q, float)
     if q.ndim != 2:
