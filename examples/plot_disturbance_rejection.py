@@ -77,9 +77,11 @@ fig.suptitle(r"$\tau_{d1}$ = 0.1 N m from t = 4 s")
 
 # %%
 # Link 1's error settles on the prediction.  Link 2's, three orders of
-# magnitude smaller, still wavers by a few per cent at 10 s: the step has set the
-# links ringing, and the controller, which shapes the joint errors only,
-# leaves that vibration to the 1 % structural damping.
+# magnitude smaller, wavers around it by a few per cent: :math:`A` depends
+# on the deflections, and the links keep ringing at their lightly damped
+# frequencies (the controller shapes the joint errors, not the vibration;
+# the ringing shows in the torques from the start, whose first peaks are
+# off the scale here), so :math:`A(q)^{-1}\tau_d` wavers with them.
 assert abs(e1[0, -1] - e1_rest[0]) < 1e-3 * abs(e1_rest[0])
 assert abs(e1[1, -1] - e1_rest[1]) < 0.05 * abs(e1_rest[1])
 assert e1_rest[0] < -0.1    # link 1 gives way by more than 0.1 rad

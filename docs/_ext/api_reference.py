@@ -212,8 +212,41 @@ def _generate(app, config):
     _write_if_changed(Path(app.srcdir) / INDEX, render_api_index(PACKAGE))
 
 
+def _data_homes(package=PACKAGE):
+    """``id(obj) -> module`` for the data objects of the modules' ``__all__``."""
+    homes = {}
+    modules = _public_modules(package)
+    for modname in sorted(modules, key=lambda m: (-m.count("."), m)):
+        for name in getattr(modules[modname], "__all__", ()):
+            obj = getattr(modules[modname], name)
+            if not (inspect.isclass(obj) or inspect.isroutine(obj)
+                    or inspect.ismodule(obj)):
+                homes.setdefault(id(obj), (modname, name))
+    return homes
+
+
+def _data_docstring(app, what, name, obj, options, lines):
+    # A datum documented where it is re-exported (``tlfm.TABLE2``) has its
+    # ``#:`` comment in the module that defines it, which autodoc does not
+    # read; and a datum without a comment would show its type's docstring
+    # ("Built-in immutable sequence...").  Use the defining module's comment.
+    if what != "data":
+        return
+    homes = app.env.temp_data.setdefault("tlfm_data_homes", _data_homes())
+    home = homes.get(id(obj))
+    if home is None:
+        return
+    from sphinx.pycode import ModuleAnalyzer
+    comment = ModuleAnalyzer.for_module(home[0]).find_attr_docs().get(("", home[1]))
+    if comment:
+        lines[:] = list(comment)
+    elif lines and "\n".join(lines).strip() == (inspect.getdoc(type(obj)) or "").strip():
+        lines[:] = []
+
+
 def setup(app):
     """Write ``api/index.rst`` when the configuration is read."""
     app.connect("config-inited", _generate)
+    app.connect("autodoc-process-docstring", _data_docstring)
     return {"version": "1.0", "parallel_read_safe": True,
             "parallel_write_safe": True}

@@ -41,6 +41,7 @@ from ._validation import check_choice, check_positive_int, check_real
 
 __all__ = ["ModeShapes", "ModalIntegrals", "mode_shapes", "MODE_SHAPE_KINDS"]
 
+#: The assumed-mode bases `mode_shapes` and `TLFMModel` accept.
 MODE_SHAPE_KINDS = ("clamped-free", "clamped-mass")
 
 # Smallest dimensionless eigenvalue searched for, and the scan step.  The

@@ -24,6 +24,7 @@ __all__ = [
     "DISTURBANCE_KINDS",
 ]
 
+#: The waveforms of `disturbance` (it also accepts a callable).
 DISTURBANCE_KINDS = ("constant", "step", "sinusoid", "pulse", "random")
 
 # Number of sinusoids in the band-limited random disturbance: enough for a
