@@ -157,7 +157,7 @@ _NP_ROUTINE_MODULES = ("numpy", "numpy.linalg", "numpy.polynomial.polynomial",
 def _numpy_entries():
     import numpy as np
 
-    yield "numpy", "py:module", "reference/index.html#module-numpy", "-"
+    yield "numpy", "py:module", "reference/index.html", "-"
     for modname in _NP_ROUTINE_MODULES:
         module = importlib.import_module(modname)
         for name in _public(module):
@@ -204,17 +204,15 @@ def _scipy_entries():
             yield full, role, f"reference/generated/{full}.html", "-"
 
 
-# Matplotlib: matplotlib.org/stable/.  pyplot routines, Figure and its
-# methods, and the Axes methods each have a page api/_as_gen/<full name>.html;
-# the Axes class is described on api/axes_api.html and pyplot on
-# api/pyplot_summary.html.
+# Matplotlib: matplotlib.org/stable/.  pyplot routines, the Figure and Axes
+# classes and their methods each have a page api/_as_gen/<full name>.html;
+# pyplot is summarised on api/pyplot_summary.html.
 def _matplotlib_entries():
     import matplotlib.axes
     import matplotlib.figure
     import matplotlib.pyplot as plt
 
-    yield ("matplotlib.pyplot", "py:module",
-           "api/pyplot_summary.html#module-matplotlib.pyplot", "-")
+    yield "matplotlib.pyplot", "py:module", "api/pyplot_summary.html", "-"
     for name, role in _module_routines_and_classes(
             plt, lambda obj: getattr(obj, "__module__", "") == "matplotlib.pyplot"):
         full = f"matplotlib.pyplot.{name}"
@@ -225,7 +223,7 @@ def _matplotlib_entries():
         full = f"matplotlib.figure.Figure.{name}"
         yield full, role, f"api/_as_gen/{full}.html", "-"
     yield ("matplotlib.axes.Axes", "py:class",
-           "api/axes_api.html#matplotlib.axes.Axes", "-")
+           "api/_as_gen/matplotlib.axes.Axes.html", "-")
     for name, role in _members(matplotlib.axes.Axes, "matplotlib"):
         full = f"matplotlib.axes.Axes.{name}"
         yield full, role, f"api/_as_gen/{full}.html", "-"
