@@ -65,6 +65,5 @@ for joint in (0, 1):
 
 # %%
 # The key result: minimum phase at the joints, non-minimum phase at the tips.
-for pair in pairs:
-    assert np.all(pair.collocated_zeros.real < 0)
-    assert len(pair.nonminimum_phase_zeros) >= 1
+assert all(np.all(pair.collocated_zeros.real < 0) and len(pair.nonminimum_phase_zeros) >= 1
+           for pair in pairs)

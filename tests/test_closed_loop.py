@@ -25,7 +25,8 @@ def test_fused_equals_interconnect_with_disturbance_or_noise(blocks):
     fused, inter = _both(scenario, **blocks)
     assert isinstance(fused, tlfm.FusedClosedLoop)
     assert fused.output_labels == inter.output_labels
-    assert fused.input_labels == inter.input_labels == []
+    assert fused.input_labels == inter.input_labels
+    assert (fused.input_labels == []) == ("disturbance" in blocks)
     assert fused.state_labels[:12] == scenario.plant().state_labels
     T = scenario.time_points(3e-3)
     a = ct.input_output_response(fused, T, 0, scenario.initial_state, **KW)

@@ -33,10 +33,12 @@ def test_random_disturbance_is_seeded_band_limited_with_the_given_std():
                                                       seed=7).signal.evaluate(t))
     other = tlfm.disturbance("random", [0.05, 0.2], bandwidth=3.0, seed=8).signal
     assert np.abs(other.evaluate(t) - x).max() > 0.01
-    # No power above the bandwidth (a sum of tones below 3 Hz).
-    spectrum = np.abs(np.fft.rfft(x[1])) ** 2
+    # No power above the bandwidth (a sum of tones below 3 Hz); a Blackman
+    # window keeps the leakage of the finite record far below that.
+    spectrum = np.abs(np.fft.rfft(x[1] * np.blackman(t.size))) ** 2
     freqs = np.fft.rfftfreq(t.size, 0.01)
-    assert spectrum[freqs > 3.05].sum() < 1e-6 * spectrum.sum()
+    assert spectrum[freqs > 3.1].sum() < 1e-8 * spectrum.sum()
+    assert spectrum[(freqs > 0.5) & (freqs < 2.5)].sum() > 0.5 * spectrum.sum()
 
 
 def test_callable_disturbance():
@@ -72,7 +74,7 @@ def test_bad_arguments():
         tlfm.disturbance("step", [1, 2, 3])
     with pytest.raises(ValueError, match="bandwidth must be > 0"):
         tlfm.disturbance("random", 0.1, bandwidth=0)
-    with pytest.raises(ValueError, match="unknown signal 'speed'"):
+    with pytest.raises(ValueError, match="unknown signal .speed."):
         tlfm.measurement_noise(["speed"])
     with pytest.raises(ValueError, match="std must be a scalar or have 2 entries"):
         tlfm.measurement_noise(["theta"], std=[1, 2, 3])

@@ -28,6 +28,8 @@ def atomic_write(path, write):
     os.close(fd)
     try:
         write(tmp)
+        # mkstemp makes the file private; give it the usual permissions.
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -35,11 +37,24 @@ def atomic_write(path, write):
         raise
 
 
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def write_json(path, data):
-    """Write ``data`` as indented JSON, atomically."""
+    """Write ``data`` as indented JSON, atomically.
+
+    NaN and infinity are refused (they are not JSON): a ValueError names
+    the file instead of writing something other tools cannot read.
+    """
     def write(tmp):
         with open(tmp, "w", encoding="utf-8") as fh:
-            json.dump(data, fh, indent=2, sort_keys=False)
+            try:
+                json.dump(data, fh, indent=2, sort_keys=False, allow_nan=False)
+            except ValueError as exc:
+                raise ValueError(f"{path}: {exc}") from exc
             fh.write("\n")
     atomic_write(path, write)
 

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import time
+from contextlib import contextmanager
 
-__all__ = ["ProgressBar"]
+__all__ = ["ProgressBar", "progress"]
 
 
 class ProgressBar:
@@ -49,3 +50,15 @@ class ProgressBar:
         prefix = "\r" if self._tty else ""
         self.stream.write(f"{prefix}{self.label} [{bar}] 100%  {elapsed:.1f} s{note}\n")
         self.stream.flush()
+
+
+@contextmanager
+def progress(label, stream=None):
+    """A `ProgressBar` for the duration of a ``with`` block.
+
+    Yields its ``update(fraction)`` method, for a ``progress=`` argument, and
+    closes the line (with the elapsed time) when the block ends normally.
+    """
+    bar = ProgressBar(label, stream)
+    yield bar.update
+    bar.close()

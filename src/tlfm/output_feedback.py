@@ -912,22 +912,6 @@ def output_feedback_metrics(response, baselines=None, after=2.0):
     return {"estimation": estimation, "tracking": track}
 
 
-def _progress_printer(stream, label):
-    """A progress bar on a terminal; nothing when the stream is a file."""
-    if stream is None or not getattr(stream, "isatty", lambda: False)():
-        return None
-    width = 30
-
-    def show(fraction):
-        filled = int(round(width * fraction))
-        stream.write(f"\r  {label:<22} [{'#' * filled}{'.' * (width - filled)}] "
-                     f"{100 * fraction:5.1f} %")
-        if fraction >= 1.0:
-            stream.write("\n")
-        stream.flush()
-    return show
-
-
 def estimation_report(run=None, out="tlfm-estimate", fmt="png", stream=None):
     """Run a scenario in output feedback and in full-state feedback; write
     figures and metrics (``tlfm estimate``).
@@ -975,6 +959,7 @@ def estimation_report(run=None, out="tlfm-estimate", fmt="png", stream=None):
     import matplotlib.pyplot as plt
 
     from ._files import save_figure, write_json
+    from ._progress import progress
     from ._validation import check_choice
     from .plotting.estimation import (plot_estimation_error, plot_modal_estimates,
                                       plot_tracking_comparison)
@@ -991,15 +976,16 @@ def estimation_report(run=None, out="tlfm-estimate", fmt="png", stream=None):
         f"{run.kind.upper()} on {run.sensor_kind}")
     walls = {}
     start = time.perf_counter()
-    response = run.simulate(progress=_progress_printer(stream, "output feedback"))
+    with progress(f"{'output feedback':<24}", stream) as update:
+        response = run.simulate(progress=update)
     walls["output_feedback"] = time.perf_counter() - start
     start = time.perf_counter()
-    sampled_sf = run.simulate_state_feedback(
-        progress=_progress_printer(stream, "sampled state feedback"))
+    with progress(f"{'sampled state feedback':<24}", stream) as update:
+        sampled_sf = run.simulate_state_feedback(progress=update)
     walls["sampled_state_feedback"] = time.perf_counter() - start
     start = time.perf_counter()
-    continuous = s.simulate(step=run.dt, progress=_progress_printer(
-        stream, "continuous state fb."))
+    with progress(f"{'continuous state fb.':<24}", stream) as update:
+        continuous = s.simulate(step=run.dt, progress=update)
     walls["continuous_state_feedback"] = time.perf_counter() - start
     baselines = {"sampled_state_feedback": sampled_sf,
                  "continuous_state_feedback": continuous}

@@ -16,17 +16,16 @@ explanations attached to failed claims are computed from them too.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import sys
-import tempfile
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import expm
 
-from ._progress import ProgressBar
+from ._files import save_figure, write_json
+from ._progress import progress
 from .metrics import max_abs_after, settling_time, signal
 from .scenarios import PaperScenario, paper_scenario
 
@@ -397,21 +396,6 @@ def _fmt(values):
     return ", ".join(f"{v:.3g}" for v in np.ravel(values))
 
 
-def _atomic_write(path, write):
-    """Write through ``write(tmp_path)`` then rename over ``path``."""
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=".tmp-",
-                               suffix=os.path.splitext(path)[1])
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
-
-
 def claims_table(results):
     """The claims of all runs as a text table.
 
@@ -437,6 +421,8 @@ def claims_table(results):
 
 
 def _json_value(value):
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k}: {_json_value(v)}" for k, v in value.items()) + "}"
     if isinstance(value, list):
         return "[" + ", ".join(_json_value(v) for v in value) + "]"
     if value is None:
@@ -479,9 +465,8 @@ def reproduce_paper(out="tlfm-reproduce", fmt="png", step=1e-3, scenario=None,
         raise ValueError(f"fmt must be 'png', 'pdf' or 'svg'; got {fmt!r}")
     runs = []
     for name in VARIANTS:
-        bar = ProgressBar(f"{name:<17}", stream=stream)
-        runs.append(run_paper_variant(name, scenario, step, progress=bar.update))
-        bar.close()
+        with progress(f"{name:<17}", stream) as update:
+            runs.append(run_paper_variant(name, scenario, step, progress=update))
     results = {}
     for run in runs:
         metrics = paper_metrics(run)
@@ -489,19 +474,11 @@ def reproduce_paper(out="tlfm-reproduce", fmt="png", step=1e-3, scenario=None,
         results[run.name] = metrics
     os.makedirs(out, exist_ok=True)
     figures = plot_paper_figures(runs)
-    for name, fig in figures.items():
-        _atomic_write(os.path.join(out, f"{name}.{fmt}"),
-                      lambda tmp, fig=fig: fig.savefig(tmp, format=fmt, dpi=150))
     import matplotlib.pyplot as plt
-    for fig in figures.values():
+    for name, fig in figures.items():
+        save_figure(fig, os.path.join(out, f"{name}.{fmt}"), dpi=150)
         plt.close(fig)
-
-    def write_json(tmp):
-        with open(tmp, "w", encoding="utf-8") as fh:
-            json.dump(results, fh, indent=2, allow_nan=False)
-            fh.write("\n")
-
-    _atomic_write(os.path.join(out, "metrics.json"), write_json)
+    write_json(os.path.join(out, "metrics.json"), results)
     if stream is not None:
         print(claims_table(results), file=stream)
         print(f"wrote {', '.join(sorted(figures))} ({fmt}) and metrics.json to "
