@@ -39,12 +39,13 @@ extensions = [
     "offline_inventories",
     "api_reference",
     "tlfm_tables",
+    "reproduction",
 ]
 templates_path = ["_templates"]
 # sphinx-gallery's timing pages load their table styling from a CDN: leave them
 # out, so that the site works offline (the times are printed during the build).
 exclude_patterns = ["_build", "**.ipynb_checkpoints", "sg_execution_times.rst",
-                    "auto_examples/sg_execution_times.rst"]
+                    "auto_examples/sg_execution_times.rst", "generated/**.rst"]
 # `name` in docstrings and pages is a cross-reference, as in numpy and
 # python-control; an unresolved one is shown as code.
 default_role = "py:obj"
