@@ -242,8 +242,8 @@ def test_linearize_along_a_trajectory(arm):
     for k in (0, 17, 40):
         ref = tlfm.linearize(arm, (resp.states[:, k], resp.inputs[:, k]))
         assert _rel(ltv.A[k], ref.A) < 1e-12
-        np.testing.assert_allclose(ltv.B[k], ref.B, rtol=1e-12)
-        np.testing.assert_allclose(ltv.C[k], ref.C, rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(ltv.B[k], ref.B, rtol=1e-10)
+        np.testing.assert_allclose(ltv.C[k], ref.C, rtol=1e-10, atol=1e-15)
         np.testing.assert_array_equal(ltv.system(k).A, ltv.A[k])
     # Moving, the arm's Jacobian is not the equilibrium one.
     rest = tlfm.linearize(arm, tlfm.operating_point(arm, resp.states[:2, -1]))

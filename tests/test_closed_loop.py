@@ -75,8 +75,12 @@ def test_every_signal_is_reachable_by_name():
 def test_mismatched_blocks_raise():
     plant = tlfm.plant(n_modes=3)
     ctrl = tlfm.backstepping_controller(n_modes=2)
-    with pytest.raises(ValueError, match="controller inputs .* are not plant outputs"):
+    with pytest.raises(ValueError, match="n_modes=2 but the plant has n_modes=3"):
         tlfm.closed_loop(plant, ctrl, tlfm.paper_trajectory())
+    reads_speed = ct.nlsys(None, lambda t, x, u, p: np.zeros(2), inputs=["speed"],
+                           outputs=["tau[0]", "tau[1]"])
+    with pytest.raises(ValueError, match=r"controller inputs \['speed'\] are not plant"):
+        tlfm.closed_loop(tlfm.plant(), reads_speed, tlfm.paper_trajectory())
     with pytest.raises(TypeError, match="plant must be a python-control system"):
         tlfm.closed_loop("arm", ctrl, tlfm.paper_trajectory())
     noise = tlfm.measurement_noise(["theta"], std=1e-3)

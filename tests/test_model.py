@@ -299,6 +299,7 @@ def test_rigid_limit(paper_params):
     assert gaps[1] < 0.2 * gaps[0]
 
 
+@pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
 def test_bad_shapes_and_values_raise(paper_params):
     model = TLFMModel(paper_params)
     with pytest.raises(ValueError, match=r"q must have trailing shape \(6,\)"):

@@ -256,6 +256,7 @@ class TLFMModel:
         s1, s2 = (s.integrals for s in self.mode_shapes)
         d1, d2 = slice(2, 2 + n), slice(2 + n, nq)
         self._d1, self._d2 = d1, d2
+        self._delta1, self._delta2 = tuple(range(2, 2 + n)), tuple(range(2 + n, nq))
 
         # Dimensional link integrals (rho uniform): M = m int phi phi,
         # v = m L int xi phi, c = m int phi, K = EI/L^3 int phi'' phi''.
@@ -332,7 +333,7 @@ class TLFMModel:
         self._K = K
         # Modal damping on the inertia each link's modes see with everything
         # else held at the straight configuration, N(0).
-        N_straight = self._evaluate(np.zeros(2 * nq))[0]
+        N_straight = self._one(np.zeros(2 * nq))[0]
         D = np.zeros((nq, nq))
         D[0, 0], D[1, 1] = p.Beq1, p.Beq2
         D[d1, d1] = _modal_damping(N_straight[d1, d1], K1, p.zeta)
@@ -341,12 +342,18 @@ class TLFMModel:
         self._KD = np.vstack([K, D])         # x @ KD = K q + D qd
         self._b = np.zeros((nq, 2))
         self._b[0, 0] = self._b[1, 1] = 1.0
+        # One-state products (see `_one`): h = c @ H, g = [c, x] @ G and
+        # b u - g = [c, x, u] @ (-G; b^T).
+        self._H_rows = np.vstack([self._RL, np.eye(nq)])
+        self._G_rows = np.vstack([self._H_rows, self._KD])
+        self._rhs_rows = np.vstack([-self._G_rows, self._b.T])
         # Kinematic constants for tip outputs.
         self._tip_rows = np.array([tip1, row(delta2=phi2_tip)])
         self._lengths = np.array([p.L1, p.L2])
         self._slope1 = slope1_tip
         for arr in (self._Nm_flat, self._W, self._RL, self._K,
-                    self._D, self._KD, self._b, self._tip_rows):
+                    self._D, self._KD, self._b, self._tip_rows, self._H_rows,
+                    self._G_rows, self._rhs_rows):
             arr.setflags(write=False)
 
     # ------------------------------------------------------------------
@@ -400,17 +407,38 @@ class TLFMModel:
         return self._evaluate_batch(x)
 
     def _evaluate_one(self, x):
+        N, coeff, _ = self._one(x)
+        return N, np.array(coeff) @ self._H_rows
+
+    def _one(self, x):
+        """One state: N, and the coefficients c of h = c @ _H_rows, as Python
+        floats (with ``x`` as a list), so that g and the right-hand side of
+        eq (3) follow in one product each."""
         nq = self.nq
-        Y = x.reshape(2, nq) @ self._W                # rows q, qd
-        Qx = Y[:, 7:].reshape(2, 2, nq)               # (q, qd) x (Q1, Q2)
-        (e1, s_y, gamma, *_), (de1, ds_y, dgamma, *r) = Y[:, :7].tolist()
-        (P1, P2), (half_dP1, half_dP2) = (Qx @ x[:nq]).tolist()
-        c, s = math.cos(gamma), math.sin(gamma)
-        f, coeff = _weights_and_rates(e1, s_y, c, s, de1, ds_y, dgamma, r, P1,
-                                      P2, half_dP1, half_dP2, 1.0)
+        yq, yqd = (x.reshape(2, nq) @ self._W).tolist()      # rows q, qd
+        xl = x.tolist()
+        e1, s_y, gamma = yq[0], yq[1], yq[2]
+        de1, ds_y, dgamma = yqd[0], yqd[1], yqd[2]
+        # P_i = delta_i^T Mbar_i delta_i and half its rate, from the Q x columns
+        # (Q1 and Q2 act on the delta_1 and delta_2 entries only).
+        P1 = P2 = half_dP1 = half_dP2 = 0.0
+        for j in self._delta1:
+            P1 += xl[j] * yq[7 + j]
+            half_dP1 += xl[j] * yqd[7 + j]
+        for j in self._delta2:
+            P2 += xl[j] * yq[7 + nq + j]
+            half_dP2 += xl[j] * yqd[7 + nq + j]
+        f, coeff = _weights_and_rates(
+            e1, s_y, math.cos(gamma), math.sin(gamma), de1, ds_y, dgamma,
+            yqd[3:7], P1, P2, half_dP1, half_dP2, 1.0)
         N = (np.array(f) @ self._Nm_flat).reshape(nq, nq)
-        h = np.array(coeff) @ np.concatenate((self._RL, Qx[0]))
-        return N, h
+        # The Q-part of h, -r0^2 Q1 q - r1^2 Q2 q, entry by entry.
+        hq = [0.0] * nq
+        for j in self._delta1:
+            hq[j] = coeff[7] * yq[7 + j]
+        for j in self._delta2:
+            hq[j] = coeff[8] * yq[7 + nq + j]
+        return N, [*coeff[:7], *hq], xl
 
     def _evaluate_batch(self, x):
         # Work with the batch as the last axis ("columns"), so that every
@@ -433,7 +461,10 @@ class TLFMModel:
 
     def _mass_and_forces(self, x):
         """N(q) and g = h + K q + D qd: all of eq (3) but N qdd and b u."""
-        N, h = self._evaluate(x)
+        if x.ndim == 1:
+            N, coeff, xl = self._one(x)
+            return N, np.array(coeff + xl) @ self._G_rows
+        N, h = self._evaluate_batch(x)
         return N, h + x @ self._KD
 
     def _accelerations_from(self, N, g, u):
@@ -443,6 +474,12 @@ class TLFMModel:
         return solve_spd(N, rhs, "mass matrix")
 
     def _accelerations(self, x, u):
+        if x.ndim == 1 and u.ndim == 1:
+            # One product gives b u - g: coefficients of h, the state and the
+            # torques against the stacked rows (H; K, D; -b^T), negated.
+            N, coeff, xl = self._one(x)
+            rhs = np.array(coeff + xl + u.tolist()) @ self._rhs_rows
+            return solve_spd(N, rhs, "mass matrix")
         return self._accelerations_from(*self._mass_and_forces(x), u)
 
     # ------------------------------------------------------------------

@@ -47,6 +47,14 @@ def _check_blocks(plant, controller, trajectory, disturbance, noise):
                       ("disturbance", disturbance), ("noise", noise)):
         if sys is not None and not isinstance(sys, ct.InputOutputSystem):
             raise TypeError(f"{role} must be a python-control system, got {sys!r}")
+    law_model = getattr(getattr(controller, "law", None), "model", None)
+    plant_model = getattr(plant, "model", None)
+    if (law_model is not None and plant_model is not None
+            and law_model.n_modes != plant_model.n_modes):
+        # Names alone would connect: delta[0..3] of a 2-mode controller exist
+        # on a 3-mode plant, but mean other coordinates there.
+        raise ValueError(f"controller's model has n_modes={law_model.n_modes} "
+                         f"but the plant has n_modes={plant_model.n_modes}")
     outputs = set(plant.output_labels)
     missing = [s for s in controller.input_labels
                if s not in _REFERENCE and s not in outputs]
@@ -109,9 +117,13 @@ def _interconnect(plant, controller, trajectory, disturbance, noise, name):
     if disturbance is None:
         inplist = [f"{plant.name}.tau_d[{i}]" for i in range(2)]
         inputs = indexed("tau_d", 2)
+    # The plant's states keep their own names (as in the fused loop); states
+    # of other dynamic blocks get python-control's "<system>_" prefix.
+    states = list(plant.state_labels) + [
+        f"{sys.name}_{s}" for sys in syslist[1:] for s in sys.state_labels]
     return ct.interconnect(syslist, connections=connections, inplist=inplist,
                            inputs=inputs, outlist=outlist, outputs=outputs,
-                           name=name)
+                           states=states, name=name)
 
 
 class FusedClosedLoop(NonlinearIOSystem):
