@@ -173,7 +173,7 @@ def operating_point(plant, theta=(0.0, 0.0), tau_d=(0.0, 0.0), params=None):
 
     See Also
     --------
-    control.find_operating_point : the general numerical search.
+    control.find_operating_point : The general numerical search.
 
     Examples
     --------
@@ -422,15 +422,34 @@ class TrajectoryLinearization:
 
     Create it with `linearize_along`.
 
-    Attributes
+    Parameters
     ----------
     time : ndarray, shape (T,)
+        Sample times [s] of the response.
     A : ndarray, shape (T, n, n)
+        State matrix at each sample: Jacobian of the full nonlinear
+        right-hand side with respect to the plant state.
     B : ndarray, shape (T, n, 4)
-        Columns for ``tau[0]``, ``tau[1]``, ``tau_d[0]``, ``tau_d[1]``.
+        Input matrix at each sample, columns for ``tau[0]``, ``tau[1]``,
+        ``tau_d[0]``, ``tau_d[1]``.
     C : ndarray, shape (T, p, n)
-        Rows for every plant output.
+        Output matrix at each sample, rows for every plant output (states,
+        ``y_tip[i]``, ``p_tip[i]``).
     state_labels, input_labels, output_labels : tuple of str
+        The plant's signal names, in the order of the rows and columns.
+
+    Examples
+    --------
+    >>> import control as ct, numpy as np, tlfm
+    >>> arm = tlfm.plant()
+    >>> T = np.linspace(0, 0.05, 11)
+    >>> U = np.zeros((4, T.size)); U[0] = 0.2
+    >>> ltv = tlfm.linearize_along(arm, ct.input_output_response(arm, T, U))
+    >>> ltv.B.shape, ltv.input_labels
+    ((11, 12, 4), ('tau[0]', 'tau[1]', 'tau_d[0]', 'tau_d[1]'))
+    >>> first = tlfm.linearize(arm, (np.zeros(12), U[:, 0]))   # at t = 0
+    >>> bool(np.allclose(ltv.system(0).A, first.A))
+    True
     """
 
     time: np.ndarray
@@ -447,10 +466,14 @@ class TrajectoryLinearization:
         Parameters
         ----------
         index : int
+            Sample number, an index into ``time`` (negative counts from the
+            end).
 
         Returns
         -------
         control.StateSpace
+            ``A[index]``, ``B[index]``, ``C[index]`` and :math:`D = 0`, with
+            the plant's state, input and output names.
         """
         index = int(index)
         return ct.ss(self.A[index], self.B[index], self.C[index], 0,
@@ -554,17 +577,34 @@ def linearize_along(plant, response, params=None):
 # Modal analysis
 # ----------------------------------------------------------------------
 def equilibrium_coordinates(model, theta2):
-    """Coordinates q0 = (0, theta2, 0...) for each elbow angle.
+    r"""Coordinates q0 = (0, theta2, 0...) for each elbow angle.
+
+    The arm at rest with straight links, an equilibrium (no gravity);
+    :math:`\theta_1 = 0`, as the mass matrix does not depend on it.
 
     Parameters
     ----------
     model : TLFMModel
+        The arm; only its number of coordinates ``nq`` is used.
     theta2 : array_like
         Elbow angles [rad], any shape.
 
     Returns
     -------
     ndarray, shape ``np.shape(theta2) + (nq,)``
+
+    Raises
+    ------
+    TypeError, ValueError
+        If ``theta2`` is not an array of finite real numbers.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> from tlfm.analysis import equilibrium_coordinates
+    >>> equilibrium_coordinates(tlfm.TLFMModel(n_modes=1), [0.0, 0.5])
+    array([[0. , 0. , 0. , 0. ],
+           [0. , 0.5, 0. , 0. ]])
     """
     theta2 = as_float_array("theta2", theta2)
     q0 = np.zeros(theta2.shape + (model.nq,))
@@ -586,6 +626,7 @@ def natural_frequencies(model, theta2, hubs="free"):
     Parameters
     ----------
     model : TLFMModel
+        The arm (parameters and assumed-mode basis).
     theta2 : array_like
         Elbow angles [rad]; any shape, evaluated at once.
     hubs : {"free", "clamped"}, default "free"
@@ -596,6 +637,13 @@ def natural_frequencies(model, theta2, hubs="free"):
     -------
     ndarray, shape ``np.shape(theta2) + (2 * n_modes,)``
         Ascending, from :math:`K v = \omega^2 N(q_0) v`.
+
+    Raises
+    ------
+    TypeError
+        If ``model`` is not a `TLFMModel`.
+    ValueError
+        If ``hubs`` is unknown or ``theta2`` is not finite.
 
     Examples
     --------
@@ -625,7 +673,7 @@ class ModalAnalysis:
     ``np.shape(theta2)``, ``k`` for the number of oscillatory modes and
     ``P`` for the samples along each link.
 
-    Attributes
+    Parameters
     ----------
     theta2 : ndarray, shape S
         Elbow angles [rad].
@@ -633,6 +681,7 @@ class ModalAnalysis:
         ``"free"`` (joints move without torque) or ``"clamped"`` (joints
         held).
     model : TLFMModel
+        The arm analysed (parameters and assumed-mode basis).
     frequency : ndarray, shape S + (k,)
         Natural frequency :math:`|\lambda| / 2\pi` [Hz] of each oscillatory
         mode (a complex pole pair :math:`\lambda, \bar\lambda`), ascending;
@@ -670,6 +719,17 @@ class ModalAnalysis:
     deflection : ndarray, shape S + (k, 2, P)
         Mode shapes: the deflection :math:`w_i(x)` of link ``i`` in its own
         frame, the real part of the scaled eigenvector (peak 1 m).
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> modes = tlfm.modal_analysis(theta2=0.0)     # free joints, Table 2
+    >>> modes.frequency.round(2)
+    array([ 2.36,  7.64, 34.44, 56.55])
+    >>> modes.real_poles.round()      # rigid-body poles at 0, joint decay
+    array([     0.,      0.,    -22., -17611.])
+    >>> modes.deflection.shape        # (mode, link, point along the link)
+    (4, 2, 41)
     """
 
     theta2: np.ndarray
@@ -873,9 +933,10 @@ class TransferPair:
 
     Create it with `transfer_pair`.
 
-    Attributes
+    Parameters
     ----------
     joint : int
+        The joint ``i`` (0 or 1) whose torque drives both.
     collocated : control.StateSpace
         :math:`\tau_i \to \theta_i` (output ``theta[i]``).
     tip : control.StateSpace
@@ -886,6 +947,16 @@ class TransferPair:
         Poles of both (the same), by increasing magnitude.
     collocated_zeros, tip_zeros : ndarray
         Transmission zeros, by increasing magnitude.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> arm = tlfm.plant()
+    >>> pair = tlfm.transfer_pair(arm, tlfm.operating_point(arm, (0, 0.5)))
+    >>> pair.collocated.output_labels, pair.tip.output_labels
+    (['theta[0]'], ['theta_tip[0]'])
+    >>> pair.nonminimum_phase_zeros.real.round(1)     # [1/s]
+    array([  939.2, 16224. ])
     """
 
     joint: int
@@ -944,10 +1015,12 @@ def transfer_pair(plant, op=None, joint=0, params=None):
     Parameters
     ----------
     plant : TLFMPlant
+        The arm, from `tlfm.plant`.
     op : control.OperatingPoint, optional
         An equilibrium, e.g. from `operating_point`; :math:`\theta = 0` if
         None.
     joint : {0, 1}, default 0
+        The joint ``i`` whose torque :math:`\tau_i` is the input.
     params : dict, optional
         Parameter overrides.
 
@@ -960,6 +1033,8 @@ def transfer_pair(plant, op=None, joint=0, params=None):
 
     Raises
     ------
+    TypeError
+        If ``plant`` is not a `TLFMPlant` or ``op`` is malformed.
     ValueError
         If ``op`` is not an equilibrium or ``joint`` is not 0 or 1.
 
@@ -1000,7 +1075,7 @@ class GramianReport:
 
     Create it with `observability` or `controllability`.
 
-    Attributes
+    Parameters
     ----------
     kind : str
         ``"observability"`` or ``"controllability"``.
@@ -1012,6 +1087,7 @@ class GramianReport:
         rank of the Kalman matrix for a diagonalisable A, without its
         powers of A that span many orders of magnitude here).
     n_states : int
+        Number of states of the system (full rank is ``rank == n_states``).
     weak_modes : ndarray
         Eigenvalues of A that fail the test (unobservable or uncontrollable
         modes).
@@ -1036,6 +1112,20 @@ class GramianReport:
         generalised mass, :math:`v_q^H N v_q = 1`, for a plant, to unit
         norm for a given linear system.  A weakly observable mode has a
         small entry.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> reports = tlfm.observability(tlfm.plant())    # at theta = 0: straight
+    >>> camera = reports["end-effector position"]
+    >>> camera.kind, camera.signals
+    ('observability', ('p_tip[0]', 'p_tip[1]'))
+    >>> camera.rank, camera.n_states, camera.full_rank   # a singular pose
+    (11, 12, False)
+    >>> len(camera.weak_modes), bool(abs(camera.weak_modes[0]) < 1e-9)
+    (1, True)
+    >>> camera.horizon        # the free arm is not stable: finite horizon [s]
+    1.0
     """
 
     kind: str
@@ -1293,7 +1383,9 @@ def controllability(system, inputs=("tau[0]", "tau[1]"), op=None, *,
     ----------
     system : TLFMPlant or control.StateSpace
         The arm (linearised at ``op``) or a linear system with named inputs.
-    inputs : str or sequence of str, default the joint torques
+    inputs : str or sequence of str, default ("tau[0]", "tau[1]")
+        Inputs (actuators) considered, the joint torques by default; a base
+        name such as ``"tau_d"`` selects ``tau_d[0]``, ``tau_d[1]``.
     op : control.OperatingPoint, optional
         Where to linearise a plant (:math:`\theta = 0` if None).
     horizon : float, optional
@@ -1306,6 +1398,11 @@ def controllability(system, inputs=("tau[0]", "tau[1]"), op=None, *,
     Returns
     -------
     GramianReport
+
+    Raises
+    ------
+    TypeError, ValueError
+        For an unknown input name or a malformed argument.
 
     Examples
     --------

@@ -112,14 +112,25 @@ def _model(params, n_modes, mode_shapes):
 class Sensors(NonlinearIOSystem):
     r"""Sampled joint encoders, strain gauges and end-effector position.
 
-    Create it with `sensors`.  The output function is `sample`.
+    Create it with `sensors`, which checks the arguments.  The output
+    function is `sample`.
 
-    Examples
-    --------
-    >>> import numpy as np, tlfm
-    >>> s = tlfm.sensors(kind="encoders", counts_per_revolution=1000)
-    >>> s.sample(0.0, np.r_[0.0123, -0.5, np.zeros(10)])   # 2 pi / 1000 per count
-    array([ 0.01256637, -0.50265482])
+    Parameters
+    ----------
+    model : TLFMModel
+        The arm whose geometry maps the state to the measurements.
+    parts : tuple of str
+        Sensor groups from `SENSOR_PARTS`, in the order of the outputs.
+    quantum : float or None
+        Encoder resolution [rad per count]; None for no quantisation.
+    std : ndarray, shape (m,)
+        Standard deviation of the Gaussian noise of each output [rad or m].
+    dt : float
+        Sample time [s]; the system's timebase and the noise's hold time.
+    seed : int
+        Seed of the noise.
+    name : str
+        System name.
 
     Attributes
     ----------
@@ -136,6 +147,13 @@ class Sensors(NonlinearIOSystem):
     linear : bool
         Whether the measurement map is linear in the state (no
         ``"position"``).
+
+    Examples
+    --------
+    >>> import numpy as np, tlfm
+    >>> s = tlfm.sensors(kind="encoders", counts_per_revolution=1000)
+    >>> s.sample(0.0, np.r_[0.0123, -0.5, np.zeros(10)])   # 2 pi / 1000 per count
+    array([ 0.01256637, -0.50265482])
     """
 
     def __init__(self, model, parts, quantum, std, dt, seed, name):
@@ -208,11 +226,15 @@ class Sensors(NonlinearIOSystem):
         Parameters
         ----------
         x : array_like, shape (2 nq,)
+            Plant state.
         model : TLFMModel, optional
+            Geometry to use (an estimator passes its nominal model); the
+            sensors' own model by default.
 
         Returns
         -------
         ndarray, shape (m, 2 nq)
+            The velocity columns are zero: the sensors read positions only.
         """
         x = as_float_array("x", x, trailing=(2 * self._nq,))
         nq = self._nq
@@ -232,12 +254,15 @@ class Sensors(NonlinearIOSystem):
         Parameters
         ----------
         t : float
+            Time [s]; selects the noise sample held over ``[k dt, (k+1) dt)``.
         x : array_like, shape (2 nq,)
             Plant state.
 
         Returns
         -------
         ndarray, shape (m,)
+            `map` of ``x`` plus the noise, encoder angles rounded to whole
+            counts.
         """
         y = self.map(x) + self.noise.at(t)
         if self.quantum is not None:
@@ -275,6 +300,7 @@ def sensors(params=None, kind="encoders+strain", n_modes=2, *,
     n_modes : int, default 2
         Modes per link of the plant state the sensors read.
     mode_shapes : {"clamped-free", "clamped-mass"}, default "clamped-free"
+        Assumed-mode basis (when ``params`` is not a model).
     counts_per_revolution : int or None, default 4096
         Encoder resolution (4096: a 1024-line quadrature encoder at the
         joint); None for no quantisation.
@@ -290,6 +316,7 @@ def sensors(params=None, kind="encoders+strain", n_modes=2, *,
     seed : int, default 0
         Seed of the noise.
     name : str, default "sensors"
+        System name.
 
     Returns
     -------
@@ -306,6 +333,9 @@ def sensors(params=None, kind="encoders+strain", n_modes=2, *,
 
     Raises
     ------
+    TypeError
+        If ``kind`` or ``name`` is not a string, or a number has the wrong
+        type.
     ValueError
         If ``kind`` is unknown or a noise level is negative.
 
@@ -506,18 +536,35 @@ def _balancing(A, B, dt):
 class KalmanEstimator(NonlinearIOSystem):
     r"""A discrete-time Kalman filter of the arm on `filterpy.kalman`.
 
-    Create it with `kalman_estimator`.  The filter steps `correct` and
-    `predict` are public so that fused loops and tests can drive them.
+    Create it with `kalman_estimator`, which checks the arguments.  The
+    filter steps `correct` and `predict` are public so that fused loops and
+    tests can drive them.
 
-    Examples
-    --------
-    >>> import numpy as np, tlfm
-    >>> s = tlfm.sensors()
-    >>> est = tlfm.kalman_estimator(None, 1e-3, s, [1e-4, 1e-4], kind="kf")
-    >>> x, P = est.correct(est.x0, est.P0, s.sample(0.0, np.zeros(12)))
-    >>> x, P = est.predict(x, P, tau=np.zeros(2))
-    >>> x.shape, P.shape
-    ((12,), (12, 12))
+    Parameters
+    ----------
+    model : TLFMModel
+        The nominal model of the filter.
+    sensors : Sensors
+        The sensors whose outputs the filter reads; their measurement map is
+        evaluated with the geometry of ``model``.
+    dt : float
+        Sample time [s].
+    Qn : ndarray, shape (2, 2)
+        Covariance of the disturbance torque held over a sample [N² m²].
+    Rn : ndarray, shape (m, m)
+        Measurement-noise covariance.
+    kind : {"ekf", "kf"}
+        Re-linearise at every step (``"ekf"``) or once at ``x_eq``.
+    x0 : ndarray, shape (n,)
+        Initial prediction :math:`\hat x_{0|-1}`.
+    P0 : ndarray, shape (n, n)
+        Its covariance.
+    x_eq : ndarray, shape (n,)
+        Equilibrium (at rest, :math:`\delta = 0`) at which ``kind="kf"``
+        linearises; for both kinds, the linearisation there sets the
+        balancing of the discretisation's matrix exponential.
+    name : str
+        System name.
 
     Attributes
     ----------
@@ -536,6 +583,16 @@ class KalmanEstimator(NonlinearIOSystem):
         For ``kind="kf"``: ``(F, G, H, x_eq)``, the discrete model
         :math:`x_{k+1} - \bar x = F(x_k - \bar x) + G(\tau_k + w_k)`,
         :math:`y_k = h(\bar x) + H(x_k - \bar x)`.
+
+    Examples
+    --------
+    >>> import numpy as np, tlfm
+    >>> s = tlfm.sensors()
+    >>> est = tlfm.kalman_estimator(None, 1e-3, s, [1e-4, 1e-4], kind="kf")
+    >>> x, P = est.correct(est.x0, est.P0, s.sample(0.0, np.zeros(12)))
+    >>> x, P = est.predict(x, P, tau=np.zeros(2))
+    >>> x.shape, P.shape
+    ((12,), (12, 12))
     """
 
     def __init__(self, model, sensors, dt, Qn, Rn, kind, x0, P0, x_eq, name):
@@ -578,14 +635,18 @@ class KalmanEstimator(NonlinearIOSystem):
         Parameters
         ----------
         x_prior : ndarray, shape (n,)
+            Prediction :math:`\hat x_{k|k-1}`.
         P_prior : ndarray, shape (n, n)
+            Its covariance :math:`P_{k|k-1}`.
         y : ndarray, shape (m,)
             Measurement at this sample.
 
         Returns
         -------
-        x, P : ndarray
-            Filtered estimate and covariance (Joseph form, via
+        x : ndarray, shape (n,)
+            Filtered estimate :math:`\hat x_{k|k}`.
+        P : ndarray, shape (n, n)
+            Its covariance :math:`P_{k|k}` (Joseph form, via
             `filterpy.kalman.update`).
         """
         if self.kind == "kf":
@@ -611,16 +672,25 @@ class KalmanEstimator(NonlinearIOSystem):
         Parameters
         ----------
         x : ndarray, shape (n,)
+            The state at which `predict` linearises (the filtered estimate).
 
         Returns
         -------
         tuple
+            ``(points, steps, N, g)``: ``x`` and its central-difference
+            perturbations ``x ± steps[j] e_j``, shape (2 n + 1, n); the steps,
+            shape (n,); the mass matrices N, shape (2 n + 1, nq, nq), and
+            the forces g = h + K q + D qd, shape (2 n + 1, nq), at those
+            points.
         """
         return _jacobian_terms(self.model, x)
 
     def predict(self, x, P, tau, terms=None):
-        r"""Time update with the applied torque: :math:`(\hat x_{k+1|k},
-        P_{k+1|k})`.
+        r"""Time update with the applied torque.
+
+        Gives :math:`(\hat x_{k+1|k}, P_{k+1|k})` from the filtered
+        estimate, by the discretised model of the module notes (linearised
+        at ``x`` for ``kind="ekf"``).
 
         Parameters
         ----------
@@ -633,7 +703,10 @@ class KalmanEstimator(NonlinearIOSystem):
 
         Returns
         -------
-        x, P : ndarray
+        x : ndarray, shape (n,)
+            Prediction :math:`\hat x_{k+1|k}`.
+        P : ndarray, shape (n, n)
+            Its covariance :math:`P_{k+1|k}`.
         """
         if self.kind == "kf":
             return kf_predict(x, P, self.linear_model[0], self._Q,
@@ -698,6 +771,8 @@ def kalman_estimator(params, dt, sensors, Qn, Rn=None, kind="ekf", x0=None,
         Measurement-noise covariance; symmetric positive definite.
         Default ``sensors.covariance``.
     kind : {"ekf", "kf"}, default "ekf"
+        Extended filter, re-linearised at every step, or linear filter,
+        linearised once at ``configuration``.
     x0 : array_like, shape (2 nq,), optional
         Initial prediction :math:`\hat x_{0|-1}`; zeros (straight arm at
         rest at the encoders' zero) by default.
@@ -711,7 +786,10 @@ def kalman_estimator(params, dt, sensors, Qn, Rn=None, kind="ekf", x0=None,
         Joint angles of the equilibrium (δ = 0, at rest) at which
         ``kind="kf"`` linearises; the angles of ``x0`` by default.
     mode_shapes : {"clamped-free", "clamped-mass"}, default "clamped-free"
+        Assumed-mode basis of the nominal model (when ``params`` is not a
+        model).
     name : str, default "estimator"
+        System name.
 
     Returns
     -------

@@ -84,6 +84,7 @@ def arm_substeps(model, dt):
     Parameters
     ----------
     model : TLFMModel
+        The arm (parameters and assumed-mode basis).
     dt : float
         Sample time [s].
 
@@ -92,6 +93,11 @@ def arm_substeps(model, dt):
     int
         8 for the paper's arm at 1 kHz (spectral radius
         :math:`1.76\times10^4` s⁻¹).
+
+    Raises
+    ------
+    TypeError, ValueError
+        If ``dt`` is not a positive real number.
 
     Examples
     --------
@@ -214,6 +220,29 @@ class SampledLoop(NonlinearIOSystem):
     model is the filter's (an ``"ekf"`` on the nominal arm), the law reuses
     the mass matrix and forces the filter evaluates for its Jacobian.
 
+    Parameters
+    ----------
+    plant : TLFMPlant
+        The continuous arm.
+    controller : control.NonlinearIOSystem
+        A static controller with a ``law`` (see `FusedClosedLoop`), e.g.
+        `backstepping_controller`.
+    trajectory : control.NonlinearIOSystem
+        A trajectory block of this package, e.g. `paper_trajectory`.
+    estimator : KalmanEstimator or None
+        The filter feeding the law; None for state feedback.
+    sensors : Sensors or None
+        The sensors the filter reads; None for state feedback.
+    dt : float
+        Sample time [s].
+    substeps : int
+        RK4 substeps of the arm per sample.
+    disturbance : control.NonlinearIOSystem or None
+        A `disturbance` block acting on the continuous arm; None makes
+        ``tau_d[i]`` the loop's inputs.
+    name : str
+        System name.
+
     Attributes
     ----------
     plant, controller, trajectory, estimator, sensors, disturbance
@@ -224,6 +253,8 @@ class SampledLoop(NonlinearIOSystem):
     progress : callable or None
         If set, called as ``progress(t)`` at most every 1 % of
         ``progress_span`` seconds.
+    progress_span : float
+        Time span [s] of the progress reports (1 by default).
 
     Examples
     --------
@@ -287,10 +318,13 @@ class SampledLoop(NonlinearIOSystem):
         Parameters
         ----------
         plant_state : array_like, shape (2 nq,)
+            The arm's initial state.
 
         Returns
         -------
         ndarray
+            ``plant_state``, then the filter's initial prediction and its
+            covariance (row-major) when the loop has a filter.
         """
         x0 = as_float_array("plant_state", plant_state, trailing=(self._np,))
         if self.estimator is None:
@@ -486,6 +520,7 @@ def output_feedback_loop(plant, controller, trajectory, estimator, sensors=None,
         RK4 substeps of the arm per sample; default `arm_substeps` (the
         fewest that keep the arm's stiff joint mode stable, with margin).
     name : str, default "output_feedback"
+        System name.
     fused : bool, optional
         Return a `SampledLoop` (True), the `control.interconnect` of the
         sampled blocks (False), or decide (None: fused when the blocks are
@@ -510,13 +545,17 @@ def output_feedback_loop(plant, controller, trajectory, estimator, sensors=None,
 
     Raises
     ------
+    TypeError
+        If ``estimator``, ``sensors`` or ``plant`` is not of the documented
+        kind, or ``name`` is not a string.
     ValueError
-        If the blocks' signals or sample times do not match, or
-        ``fused=True`` for blocks that cannot be fused.
+        If the blocks' signals or sample times do not match,
+        ``fused=True`` for blocks that cannot be fused, or ``substeps`` is
+        None for a plant without a model.
 
     See Also
     --------
-    sampled_state_feedback_loop : the same loop with the true sampled state.
+    sampled_state_feedback_loop : The same loop with the true sampled state.
 
     Examples
     --------
@@ -558,15 +597,26 @@ def sampled_state_feedback_loop(plant, controller, trajectory, dt, *,
 
     Parameters
     ----------
-    plant, controller, trajectory
-        As for `output_feedback_loop`.
+    plant : TLFMPlant or control.NonlinearIOSystem
+        The continuous arm (true parameters).
+    controller : control.NonlinearIOSystem
+        A static law on the plant state, e.g. `backstepping_controller`;
+        it is fed the arm's state at the samples.
+    trajectory : control.NonlinearIOSystem
+        E.g. `paper_trajectory`.
     dt : float
         Sample time [s].
     disturbance : control.NonlinearIOSystem, optional
+        A `disturbance` block acting on the continuous arm.  Without one,
+        ``tau_d[i]`` are the loop's inputs (held over each sample).
     substeps : int, optional
         RK4 substeps of the arm per sample; default `arm_substeps`.
     name : str, default "state_feedback"
+        System name.
     fused : bool, optional
+        Return a `SampledLoop` (True), the `control.interconnect` of the
+        sampled blocks (False), or decide (None: fused when the blocks are
+        this package's).
 
     Returns
     -------
@@ -574,6 +624,16 @@ def sampled_state_feedback_loop(plant, controller, trajectory, dt, *,
         Discrete-time; states the plant's; inputs ``tau_d[i]`` without a
         disturbance block; outputs the plant's (``tau_d[i]`` with a
         disturbance block), the controller's and the reference.
+
+    Raises
+    ------
+    TypeError
+        If ``plant`` is not a continuous python-control system or ``name``
+        is not a string.
+    ValueError
+        If ``dt`` is not positive, the blocks' signals do not match,
+        ``fused=True`` for blocks that cannot be fused, or ``substeps`` is
+        None for a plant without a model.
 
     Examples
     --------
@@ -606,11 +666,13 @@ class OutputFeedbackScenario:
     scenario : PaperScenario, optional
         Default `paper_scenario`.
     kind : {"ekf", "kf"}, default "ekf"
+        Extended or linear Kalman filter, see `kalman_estimator`.
     sensor_kind : str, default "encoders+strain"
         See `sensors`.
     dt : float, default 1e-3
         Sample time of sensors, filter and controller [s].
     counts_per_revolution : int or None, default 4096
+        Encoder resolution; None for no quantisation.
     encoder_std, strain_std, position_std : float
         Sensor noise, see `sensors` (defaults 0 rad, 2e-4 rad, 1e-3 m).
     seed : int, default 0
@@ -669,6 +731,11 @@ class OutputFeedbackScenario:
     def replace(self, **changes):
         """A copy with some fields changed.
 
+        Parameters
+        ----------
+        **changes
+            New values of fields, by name.
+
         Returns
         -------
         OutputFeedbackScenario
@@ -714,6 +781,7 @@ class OutputFeedbackScenario:
         plant_params : TLFMParameters, optional
             The true arm, if it differs from the nominal one.
         fused : bool, optional
+            See `output_feedback_loop`.
 
         Returns
         -------
@@ -731,7 +799,9 @@ class OutputFeedbackScenario:
         Parameters
         ----------
         plant_params : TLFMParameters, optional
+            The true arm, if it differs from the nominal one.
         fused : bool, optional
+            See `sampled_state_feedback_loop`.
 
         Returns
         -------
@@ -795,6 +865,7 @@ class OutputFeedbackScenario:
             ``progress(fraction)`` with the simulated fraction of
             ``t_final`` (fused loops only).
         fused : bool, optional
+            See `output_feedback_loop`.
 
         Returns
         -------
@@ -810,13 +881,18 @@ class OutputFeedbackScenario:
         Parameters
         ----------
         plant_params : TLFMParameters, optional
+            The true arm (the law keeps the nominal one).
         progress : callable, optional
+            ``progress(fraction)`` with the simulated fraction of
+            ``t_final`` (fused loops only).
         fused : bool, optional
+            See `sampled_state_feedback_loop`.
 
         Returns
         -------
         control.TimeResponseData
-            Outputs as in `sampled_state_feedback_loop`.
+            At the sample instants; outputs as in
+            `sampled_state_feedback_loop`.
         """
         return self._simulate(self.state_feedback_loop(plant_params, fused),
                               progress)
@@ -913,12 +989,12 @@ def output_feedback_metrics(response, baselines=None, after=2.0):
 
 
 def estimation_report(run=None, out="tlfm-estimate", fmt="png", stream=None):
-    """Run a scenario in output feedback and in full-state feedback; write
-    figures and metrics (``tlfm estimate``).
+    """Run a scenario in output and in state feedback; write figures, metrics.
 
-    The run is compared with two state-feedback baselines: the same digital
-    loop fed the true sampled state (what the filter costs), and the
-    paper's continuous loop (what sampling costs).  Files (written
+    What ``tlfm estimate`` does.  The run is compared with two
+    state-feedback baselines: the same digital loop fed the true sampled
+    state (what the filter costs), and the paper's continuous loop (what
+    sampling costs).  Files (written
     atomically) in ``out``: ``modal_estimates.<fmt>`` (δ and δ̂ with ±2σ
     bands), ``estimation_error.<fmt>``, ``tracking.<fmt>`` and
     ``metrics.json`` (settings, `output_feedback_metrics`, wall times).
@@ -930,6 +1006,7 @@ def estimation_report(run=None, out="tlfm-estimate", fmt="png", stream=None):
     out : str or os.PathLike, default "tlfm-estimate"
         Output directory (created if needed).
     fmt : {"png", "pdf", "svg"}, default "png"
+        Figure format.
     stream : file, optional
         Progress (a bar on a terminal) and a summary are written here.
 
@@ -940,6 +1017,8 @@ def estimation_report(run=None, out="tlfm-estimate", fmt="png", stream=None):
 
     Raises
     ------
+    TypeError
+        If ``run`` is not an `OutputFeedbackScenario`.
     ValueError
         If ``fmt`` is not one of the formats.
 
@@ -948,9 +1027,9 @@ def estimation_report(run=None, out="tlfm-estimate", fmt="png", stream=None):
     >>> import os, tempfile, tlfm
     >>> from tlfm.output_feedback import estimation_report
     >>> run = tlfm.paper_output_feedback(scenario=tlfm.paper_scenario(t_final=0.05))
-    >>> out = tempfile.mkdtemp()
-    >>> metrics = estimation_report(run, out=out)
-    >>> sorted(os.listdir(out))
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     metrics = estimation_report(run, out=out)
+    ...     sorted(os.listdir(out))
     ['estimation_error.png', 'metrics.json', 'modal_estimates.png', 'tracking.png']
     """
     import os

@@ -57,15 +57,35 @@ ROBUSTNESS_LEVEL = 0.10
 class PaperRun:
     """One simulated variant of the paper scenario.
 
-    Attributes
+    Create it with `run_paper_variant`.  The arrays are the response's
+    signals, time last.
+
+    Parameters
     ----------
     name : str
+        The variant, a key of `VARIANTS`.
     scenario : PaperScenario
         The scenario simulated (its ``params`` are the arm of this run).
     response : control.TimeResponseData
+        The closed-loop response.
     t : ndarray, shape (T,)
+        Output times [s].
     theta, theta_d, dtheta, e1, tau, y_tip : ndarray, shape (2, T)
+        Joint angles and their reference [rad], joint rates [rad/s],
+        tracking errors :math:`\theta_d - \theta` [rad], joint torques
+        [N m] and tip deflection angles of eq (2) [rad].
     delta : ndarray, shape (2 n_modes, T)
+        Modal coordinates [m], link 1's then link 2's.
+
+    Examples
+    --------
+    >>> import numpy as np, tlfm
+    >>> from tlfm.reproduce import run_paper_variant
+    >>> run = run_paper_variant("table2", tlfm.paper_scenario(t_final=0.5, n_modes=1))
+    >>> run.name, run.delta.shape
+    ('table2', (2, 501))
+    >>> bool(np.allclose(run.e1, run.theta_d - run.theta))
+    True
     """
 
     name: str
@@ -102,10 +122,25 @@ def run_paper_variant(name, scenario=None, step=1e-3, progress=None):
 
     Raises
     ------
+    TypeError
+        If ``scenario`` is not a `PaperScenario`.
     ValueError
         If ``name`` is not a variant.
     RuntimeError
         If the integration fails.
+
+    Examples
+    --------
+    A short run with one mode per link keeps the example fast:
+
+    >>> import tlfm
+    >>> from tlfm.reproduce import run_paper_variant
+    >>> run = run_paper_variant("no_joint_damping",
+    ...                         tlfm.paper_scenario(t_final=0.5, n_modes=1))
+    >>> run.scenario.params.Beq1, run.scenario.params.Beq2
+    (0.0, 0.0)
+    >>> float(run.t[-1]), run.theta.shape
+    (0.5, (2, 501))
     """
     if name not in VARIANTS:
         raise ValueError(f"name must be one of {', '.join(map(repr, VARIANTS))}; "
@@ -138,10 +173,33 @@ def paper_metrics(run):
     Parameters
     ----------
     run : PaperRun
+        A run of at least 2 s, from `run_paper_variant`.
 
     Returns
     -------
     dict
+        ``t_final`` [s]; per joint, ``max_abs_error_after_2s`` and
+        ``final_abs_error`` [rad], ``settling_time_2pct`` [s] (None if not
+        settled), ``max_abs_tip_deflection`` [rad], ``tau_min`` and
+        ``tau_max`` [N m]; ``max_abs_delta`` per modal coordinate [m];
+        ``parameters``: ``Beq1``, ``Beq2``, ``Mp``, ``EI1``, ``EI2`` and
+        ``zeta`` of the run's arm.  Lists of floats, ready for JSON.
+
+    Raises
+    ------
+    ValueError
+        If the run ends before 2 s.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> from tlfm.reproduce import paper_metrics, run_paper_variant
+    >>> run = run_paper_variant("table2", tlfm.paper_scenario(t_final=2.0, n_modes=1))
+    >>> metrics = paper_metrics(run)
+    >>> metrics["t_final"], metrics["parameters"]["Beq1"]
+    (2.0, 4.0)
+    >>> [round(v, 2) for v in metrics["tau_max"]]     # peak torques [N m]
+    [2.43, 0.82]
     """
     scenario = run.scenario
     final = scenario.trajectory.trajectory.final_value()
@@ -183,6 +241,7 @@ def paper_claims(run, metrics=None):
     Parameters
     ----------
     run : PaperRun
+        A run of at least 2 s, from `run_paper_variant`.
     metrics : dict, optional
         `paper_metrics` of the run (computed if None).
 
@@ -190,7 +249,30 @@ def paper_claims(run, metrics=None):
     -------
     list of dict
         Each with ``claim``, ``paper``, ``measured``, ``holds`` and
-        ``explanation`` (why it holds or fails, from the run's numbers).
+        ``explanation`` (why it holds or fails, from the run's numbers), in
+        this order: tracking within 2 s, the steady-state errors of joints
+        1 and 2, the second modes, the torque range and the robustness to
+        parameter errors (`robustness_margins`).
+
+    Raises
+    ------
+    ValueError
+        If the run ends before 2 s, or the nominal loop is not stable at the
+        final configuration.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> from tlfm.reproduce import paper_claims, run_paper_variant
+    >>> run = run_paper_variant("table2", tlfm.paper_scenario(t_final=2.0, n_modes=1))
+    >>> claims = paper_claims(run)
+    >>> len(claims)
+    6
+    >>> torque = claims[4]
+    >>> torque["claim"], torque["holds"]
+    ('the control torques stay within [-0.5, 0.5] N m', False)
+    >>> [round(v, 2) for v in torque["measured"]]     # Table 2's joint damping
+    [0.01, 2.43]
     """
     m = paper_metrics(run) if metrics is None else metrics
     s = run.scenario
@@ -321,7 +403,19 @@ def closed_loop_abscissa(scenario, plant_params):
     Returns
     -------
     float
-        Negative for a stable loop.
+        The spectral abscissa [1/s] of the linearised loop: negative for a
+        stable loop.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> from tlfm.reproduce import closed_loop_abscissa
+    >>> s = tlfm.paper_scenario()
+    >>> round(closed_loop_abscissa(s, s.params), 2)          # nominal: stable
+    -0.11
+    >>> softer = s.params.replace(EI1=0.99 * s.params.EI1)   # link 1 1 % softer
+    >>> round(closed_loop_abscissa(s, softer), 2)
+    1.1
     """
     from .analysis import linearize, operating_point
 
@@ -350,8 +444,11 @@ def robustness_margins(scenario, parameters=UNCERTAIN, limit=1.0, tol=1e-3):
     Parameters
     ----------
     scenario : PaperScenario
-    parameters : sequence of str
-        Fields of `TLFMParameters`.
+        Its ``params`` are both the controller's nominal model and the
+        nominal arm that is varied.
+    parameters : sequence of str, default `UNCERTAIN`
+        Fields of `TLFMParameters`, each varied alone; a field that is 0
+        gets ``(None, None)``.
     limit : float, default 1.0
         Largest relative change searched (1.0 = +-100 %, capped so that
         positive fields stay positive).
@@ -364,6 +461,20 @@ def robustness_margins(scenario, parameters=UNCERTAIN, limit=1.0, tol=1e-3):
         ``{parameter: (lower, upper)}``: the destabilising relative changes
         below and above nominal, None where the loop stays stable up to the
         limit.
+
+    Raises
+    ------
+    ValueError
+        If the nominal loop is not stable at the final configuration.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> from tlfm.reproduce import robustness_margins
+    >>> margins = robustness_margins(tlfm.paper_scenario(), parameters=("EI1",))
+    >>> lower, upper = margins["EI1"]
+    >>> round(lower, 3), upper      # 0.3 % softer link 1 destabilises the loop
+    (-0.003, None)
     """
     nominal = scenario.params
     if closed_loop_abscissa(scenario, nominal) >= 0:
@@ -454,10 +565,23 @@ def reproduce_paper(out="tlfm-reproduce", fmt="png", step=1e-3, scenario=None,
 
     Raises
     ------
+    TypeError
+        If ``scenario`` is not a `PaperScenario`.
     ValueError
         If ``fmt`` is not supported.
     RuntimeError
         If an integration fails (nothing is written then).
+
+    Examples
+    --------
+    What ``tlfm reproduce`` runs.  The two runs over the paper's 10 s and
+    the five figures take a while, and the call writes files, so this
+    example is not run here:
+
+    >>> from tlfm.reproduce import reproduce_paper
+    >>> results = reproduce_paper(out="tlfm-reproduce")   # doctest: +SKIP
+    >>> sorted(results)                                   # doctest: +SKIP
+    ['no_joint_damping', 'table2']
     """
     from .plotting.paper import plot_paper_figures
 

@@ -10,7 +10,7 @@ with discrete-time estimators and controllers and simulated with
 `control.input_output_response`, as a lab runs it.
 
 Choosing ``substeps`` for ``method="rk4"``
------------------------------------------
+------------------------------------------
 The classical Runge-Kutta method is stable for a real eigenvalue
 :math:`\lambda` of the Jacobian when :math:`h|\lambda| \le 2.785`, with
 :math:`h = \Delta t / \text{substeps}`.  Table 2's joint damping makes the
@@ -91,13 +91,14 @@ def rk4(f, t, x, u, params, h, steps):
         ``f(t, x, u, params)``, the right-hand side.
     t : float
         Start time [s].
-    x : ndarray
+    x : ndarray, shape (n,)
         Start state (not modified).
-    u, params
-        Passed to ``f``.
+    u, params : object
+        The held input and the parameters, passed to ``f`` unchanged.
     h : float
         Step [s].
     steps : int
+        Number of steps (0 returns ``x``).
 
     Returns
     -------
@@ -128,14 +129,25 @@ def rk4(f, t, x, u, params, h, steps):
 class SampledSystem(NonlinearIOSystem):
     """A continuous system under zero-order hold, as a discrete-time system.
 
-    Create it with `sampled`.
+    Create it with `sampled`, which checks the arguments and documents the
+    update.
 
-    Examples
-    --------
-    >>> import tlfm
-    >>> arm = tlfm.sampled(tlfm.plant(), 1e-3, substeps=8)
-    >>> arm.system.dt, arm.dt, arm.substeps
-    (0, 0.001, 8)
+    Parameters
+    ----------
+    system : control.NonlinearIOSystem
+        The continuous system.
+    dt : float
+        Sample time [s].
+    substeps : int
+        RK4 steps per sample (``method="rk4"``).
+    method : {"rk4", "solve_ivp"}
+        Fixed-step RK4 or `scipy.integrate.solve_ivp` over each sample.
+    solve_ivp_method : str
+        The `scipy.integrate.solve_ivp` method (``method="solve_ivp"``).
+    rtol, atol : float
+        Tolerances of ``method="solve_ivp"``.
+    name : str
+        System name.
 
     Attributes
     ----------
@@ -145,6 +157,13 @@ class SampledSystem(NonlinearIOSystem):
         RK4 steps per sample (``method="rk4"``).
     method : str
         ``"rk4"`` or ``"solve_ivp"``.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> arm = tlfm.sampled(tlfm.plant(), 1e-3, substeps=8)
+    >>> arm.system.dt, arm.dt, arm.substeps
+    (0, 0.001, 8)
     """
 
     def __init__(self, system, dt, substeps, method, solve_ivp_method, rtol,

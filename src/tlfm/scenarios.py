@@ -127,6 +127,26 @@ class FusedClosedLoop(NonlinearIOSystem):
     computed-torque laws such as `BacksteppingLaw`), takes the plant's
     accelerations from it.
 
+    Parameters
+    ----------
+    plant : TLFMPlant
+        The arm.
+    controller : control.NonlinearIOSystem
+        A static controller with a ``law`` as above, whose inputs are the
+        reference then the plant state, and whose outputs are ``tau[i]``,
+        ``e1[i]``, ``e2[i]``, ``V`` (e.g. `backstepping_controller`).
+    trajectory : control.NonlinearIOSystem
+        A trajectory block of this package (it carries ``.trajectory``),
+        e.g. `paper_trajectory`.
+    disturbance : control.NonlinearIOSystem or None
+        A `disturbance` block (it carries ``.signal``); None makes
+        ``tau_d[i]`` the loop's inputs.
+    noise : control.NonlinearIOSystem or None
+        A `measurement_noise` block (it carries ``.noise``) on signals the
+        controller reads, or None.
+    name : str
+        System name.
+
     Attributes
     ----------
     plant, controller, trajectory, disturbance, noise
@@ -134,6 +154,25 @@ class FusedClosedLoop(NonlinearIOSystem):
     progress : callable or None
         If set, called as ``progress(t)`` with the solver's time, at most
         every 1 % of ``progress_span`` seconds; for progress bars.
+    progress_span : float
+        Time span [s] of the progress reports (1 by default).
+
+    Examples
+    --------
+    `closed_loop` builds it for this package's blocks; it follows the
+    trajectories of the `control.interconnect` of the same blocks:
+
+    >>> import numpy as np, control as ct, tlfm
+    >>> blocks = tlfm.plant(), tlfm.backstepping_controller(), tlfm.paper_trajectory()
+    >>> fused = tlfm.closed_loop(*blocks)
+    >>> wired = tlfm.closed_loop(*blocks, fused=False)
+    >>> type(fused).__name__, fused.output_labels == wired.output_labels
+    ('FusedClosedLoop', True)
+    >>> T, x0 = np.linspace(0, 0.01, 11), tlfm.paper_scenario().initial_state
+    >>> a = ct.input_output_response(fused, T, 0, x0)
+    >>> b = ct.input_output_response(wired, T, 0, x0)
+    >>> bool(np.allclose(a.states, b.states) and np.allclose(a.outputs, b.outputs))
+    True
     """
 
     def __init__(self, plant, controller, trajectory, disturbance, noise, name):
@@ -258,6 +297,7 @@ def closed_loop(plant, controller, trajectory, disturbance=None, noise=None,
         A `measurement_noise` block: the controller reads ``<signal>_meas``
         for the signals it corrupts.
     name : str, default "closed_loop"
+        System name.
     fused : bool, optional
         Return a `FusedClosedLoop` (True), the `control.interconnect`
         (False), or decide (None: fused when every block is one of this
@@ -275,6 +315,8 @@ def closed_loop(plant, controller, trajectory, disturbance=None, noise=None,
 
     Raises
     ------
+    TypeError
+        If a block is not a python-control system.
     ValueError
         If the blocks' signals do not match, or ``fused=True`` for blocks
         that cannot be fused.
@@ -323,17 +365,21 @@ class PaperScenario:
         before 10 s.
     n_modes : int, default 2
         Modes per link (the paper's 2).
-    mode_shapes : str, default "clamped-free"
+    mode_shapes : {"clamped-free", "clamped-mass"}, default "clamped-free"
+        Assumed-mode basis of the plant and of the controller's model.
 
     Attributes
     ----------
     initial_state : ndarray
-        Plant state at t = 0: q(0) of eq (26), zero velocities.  The modal
-        entries of eq (26) are read as the coordinates of modes 1 and 2 of
-        each link in metres (higher modes start at zero; with one mode per
-        link the second-mode entries are dropped).
+        Plant state at t = 0: q(0) of eq (26), zero velocities.
     trajectory : control.NonlinearIOSystem
         `paper_trajectory`, eq (25).
+
+    Raises
+    ------
+    TypeError, ValueError
+        If a field has the wrong type or value (gains not symmetric positive
+        definite, ``t_final`` not positive, ...).
 
     Examples
     --------
@@ -364,6 +410,13 @@ class PaperScenario:
 
     @property
     def initial_state(self):
+        """Plant state at t = 0: q(0) of eq (26), zero velocities.
+
+        The modal entries of eq (26) are read as the coordinates of modes 1
+        and 2 of each link in metres (higher modes start at zero; with one
+        mode per link the second-mode entries are dropped).  A new array of
+        shape (2 nq,) at each access.
+        """
         n = self.n_modes
         x0 = np.zeros(2 * (2 + 2 * n))
         x0[:2] = PAPER_Q0[:2]
@@ -375,10 +428,16 @@ class PaperScenario:
 
     @property
     def trajectory(self):
+        """The reference of eq (25): a new `paper_trajectory` block at each access."""
         return paper_trajectory()
 
     def replace(self, **changes):
         """A copy with some fields changed.
+
+        Parameters
+        ----------
+        **changes
+            New values of fields, by name; checked as at construction.
 
         Returns
         -------
@@ -389,9 +448,15 @@ class PaperScenario:
     def plant(self, params=None):
         """The plant of this scenario (``params`` overrides the arm).
 
+        Parameters
+        ----------
+        params : TLFMParameters, optional
+            The arm; the scenario's ``params`` if None.
+
         Returns
         -------
         TLFMPlant
+            With the scenario's ``n_modes`` and ``mode_shapes``.
         """
         return make_plant(self.params if params is None else params,
                           n_modes=self.n_modes, mode_shapes=self.mode_shapes)
@@ -416,6 +481,8 @@ class PaperScenario:
         plant_params : TLFMParameters, optional
             The true arm, if it differs from the nominal ``params``.
         disturbance, noise : control.InputOutputSystem, optional
+            A `disturbance` block driving ``tau_d[i]`` and a
+            `measurement_noise` block, see `closed_loop`.
         fused : bool, optional
             See `closed_loop`.
 
@@ -430,9 +497,22 @@ class PaperScenario:
     def time_points(self, step=1e-3):
         """Output times from 0 to ``t_final`` every ``step`` seconds.
 
+        Parameters
+        ----------
+        step : float, default 1e-3
+            Spacing [s]; ``t_final / step`` is rounded to a whole number of
+            intervals, so the spacing is exactly ``step`` when ``t_final``
+            is a multiple of it.
+
         Returns
         -------
         ndarray
+            From 0 to ``t_final`` inclusive.
+
+        Raises
+        ------
+        TypeError, ValueError
+            If ``step`` is not a positive real number.
         """
         step = check_real("step", step, positive=True)
         return np.linspace(0.0, self.t_final, int(round(self.t_final / step)) + 1)
@@ -447,8 +527,10 @@ class PaperScenario:
         plant_params : TLFMParameters, optional
             True arm (the controller keeps the nominal ``params``).
         disturbance, noise : control.InputOutputSystem, optional
-        rtol, atol : float
-            Solver tolerances (defaults 1e-8, 1e-10).
+            A `disturbance` block driving ``tau_d[i]`` and a
+            `measurement_noise` block, see `closed_loop`.
+        rtol, atol : float, default 1e-8, 1e-10
+            Solver tolerances.
         method : str, default "RK45"
             `scipy.integrate.solve_ivp` method.
         step : float, default 1e-3
@@ -462,9 +544,13 @@ class PaperScenario:
         Returns
         -------
         control.TimeResponseData
+            At `time_points`, from `initial_state` (any other state of the
+            loop starts at zero); outputs as in `closed_loop`.
 
         Raises
         ------
+        TypeError, ValueError
+            If a tolerance or ``step`` is not a positive real number.
         RuntimeError
             If the integration fails (the solver's message is included).
         """
@@ -502,5 +588,24 @@ def paper_scenario(**kwargs):
     Returns
     -------
     PaperScenario
+
+    Raises
+    ------
+    TypeError, ValueError
+        If a field is unknown or has the wrong type or value.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> from tlfm.metrics import signal
+    >>> s = tlfm.paper_scenario(t_final=0.5)
+    >>> s.t_final, s.c2.diagonal().tolist()
+    (0.5, [2.0, 40.0])
+    >>> r = s.simulate(step=0.01)
+    >>> r.states.shape
+    (12, 51)
+    >>> e1 = signal(r, "e1")[:, -1]       # joint 2 (gain 40) has converged
+    >>> bool(abs(e1[1]) < 1e-8)
+    True
     """
     return PaperScenario(**kwargs)

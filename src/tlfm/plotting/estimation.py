@@ -38,6 +38,8 @@ def plot_modal_estimates(response, n_sigma=2.0, title=None, skip=0.05):
     n_sigma : float, default 2
         Half-width of the band in standard deviations of the filter.
     title : str, optional
+        Figure title; by default one that gives the band's mean width over
+        the last half of the run.
     skip : float, default 0.05
         The vertical scale is set by the true coordinate and by the
         estimate after ``skip`` seconds (the first estimates and the prior
@@ -85,11 +87,19 @@ def plot_modal_estimates(response, n_sigma=2.0, title=None, skip=0.05):
 def plot_estimation_error(response, n_sigma=2.0, title=None, skip=0.05):
     r"""Estimation error of each modal coordinate against the filter's band.
 
+    One panel per modal coordinate: the error
+    :math:`\delta_j - \hat\delta_j` [µm] within the band of
+    :math:`\pm n\sigma` of the filter, titled with the fraction of samples
+    (after ``skip``) inside the band.
+
     Parameters
     ----------
     response : control.TimeResponseData
+        With outputs ``delta[j]``, ``delta_hat[j]`` and ``delta_std[j]``.
     n_sigma : float, default 2
+        Half-width of the band in standard deviations of the filter.
     title : str, optional
+        Figure title; "Modal estimation error" by default.
     skip : float, default 0.05
         The vertical scale is set by the errors after ``skip`` seconds, so
         that the initial transient does not hide the steady behaviour (it
@@ -98,6 +108,15 @@ def plot_estimation_error(response, n_sigma=2.0, title=None, skip=0.05):
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> from tlfm.plotting import plot_estimation_error
+    >>> r = tlfm.paper_output_feedback(scenario=tlfm.paper_scenario(t_final=0.05)).simulate()
+    >>> fig = plot_estimation_error(r)
+    >>> len(fig.axes), fig.axes[0].get_title(loc="right").endswith("inside the band")
+    (4, True)
     """
     t = response.time
     err = signal(response, "delta") - signal(response, "delta_hat")
@@ -134,10 +153,16 @@ def plot_tracking_comparison(responses, title=None):
         Legend entry and response (outputs ``theta_d[i]`` and ``theta[i]``),
         drawn in order.
     title : str, optional
+        Figure title; "Tracking error" by default.
 
     Returns
     -------
     matplotlib.figure.Figure
+
+    Raises
+    ------
+    TypeError
+        If ``responses`` is not a non-empty dict.
 
     Examples
     --------

@@ -50,13 +50,29 @@ def plot_paper_figures(runs):
     Returns
     -------
     dict of str to matplotlib.figure.Figure
-        Keys ``"fig2"`` ... ``"fig6"``.
+        Keys ``"fig2"`` ... ``"fig6"`` (titles in `PAPER_FIGURES`): joint
+        angles against the reference, tracking errors (log scale, with the
+        paper's steady-state claims), modal coordinates, tip deflections and
+        joint torques (with the paper's torque range).
+
+    Raises
+    ------
+    ValueError
+        If ``runs`` is empty.
 
     Examples
     --------
+    A short run with one mode per link keeps the example fast:
+
+    >>> import tlfm
     >>> from tlfm.reproduce import run_paper_variant
     >>> from tlfm.plotting import plot_paper_figures
-    >>> figs = plot_paper_figures([run_paper_variant("table2")])  # doctest: +SKIP
+    >>> run = run_paper_variant("table2", tlfm.paper_scenario(t_final=0.5, n_modes=1))
+    >>> figs = plot_paper_figures([run])
+    >>> sorted(figs)
+    ['fig2', 'fig3', 'fig4', 'fig5', 'fig6']
+    >>> figs["fig3"].get_suptitle()
+    'Fig. 3: trajectory tracking error'
     """
     runs = list(runs)
     if not runs:
