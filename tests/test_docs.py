@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from numpydoc.docscrape import get_doc_object
 from numpydoc.validate import validate
 from sphinx.ext.autosummary import import_by_name
 from sphinx.ext.autosummary.generate import find_autosummary_in_lines
@@ -51,35 +52,12 @@ KNOWN_FAILURES = {
     # undescribed.
     "tlfm.backstepping_controller": {"PR07"},
     "tlfm.BacksteppingLaw.commanded_accelerations": {"PR07"},
-    # scenarios.py: undescribed ``name``, ``mode_shapes``, ``disturbance``,
-    # ``noise``; undocumented constructor and method parameters; properties
-    # without docstrings.
-    "tlfm.closed_loop": {"PR07"},
-    "tlfm.PaperScenario": {"PR07"},
-    "tlfm.PaperScenario.initial_state": {"GL08"},
-    "tlfm.PaperScenario.trajectory": {"GL08"},
-    "tlfm.PaperScenario.replace": {"PR01"},
-    "tlfm.PaperScenario.plant": {"PR01"},
-    "tlfm.PaperScenario.closed_loop": {"PR07"},
-    "tlfm.PaperScenario.time_points": {"PR01"},
-    "tlfm.PaperScenario.simulate": {"PR07"},
-    "tlfm.FusedClosedLoop": {"PR01"},
-    # analysis.py: ``model`` undescribed.
-    "tlfm.analysis.natural_frequencies": {"PR07"},
-    "tlfm.analysis.equilibrium_coordinates": {"PR07"},
-    # plotting/paper.py (being written with the paper reproduction).
-    "tlfm.plotting.plot_paper_figures": {"PR01"},
 }
 
 #: Functions and classes of the reference without an Examples section yet,
 #: owned elsewhere.
 KNOWN_WITHOUT_EXAMPLES = {
     "tlfm.BacksteppingLaw": {"EX01"},                      # controllers.py
-    "tlfm.paper_scenario": {"EX01"},                       # scenarios.py
-    "tlfm.FusedClosedLoop": {"EX01"},                      # scenarios.py
-    "tlfm.analysis.natural_frequencies": {"EX01"},         # analysis.py
-    "tlfm.analysis.equilibrium_coordinates": {"EX01"},     # analysis.py
-    "tlfm.plotting.plot_paper_figures": {"EX01"},          # plotting/paper.py
 }
 
 
@@ -98,6 +76,17 @@ def _reference_entries():
 
 
 REFERENCE = _reference_entries()
+
+#: The objects of the reference, as autosummary imports them.  numpydoc's
+#: own import by name would find the module ``tlfm.plant`` (``tlfm.sampled``)
+#: where the reference documents the function of that name.
+REFERENCE_OBJECTS = dict(REFERENCE)
+
+
+def _validate(name):
+    """numpydoc's report on the docstring that the reference shows as ``name``."""
+    obj = REFERENCE_OBJECTS.get(name)
+    return validate(name if obj is None else get_doc_object(obj))
 
 
 def test_every_exported_name_is_in_the_api_reference():
@@ -182,13 +171,13 @@ TARGETS = _validation_targets()
 
 
 def _errors(name):
-    return {code for code, _ in validate(name)["errors"]} - EXCLUDED_CHECKS
+    return {code for code, _ in _validate(name)["errors"]} - EXCLUDED_CHECKS
 
 
 def _compare(name, errors, known, what):
     unexpected, fixed = errors - known, known - errors
     assert not unexpected, (f"{name}: {what} {sorted(unexpected)}: "
-                            + "; ".join(msg for code, msg in validate(name)["errors"]
+                            + "; ".join(msg for code, msg in _validate(name)["errors"]
                                         if code in unexpected))
     assert not fixed, f"{name} now passes {sorted(fixed)}: update the known list"
     if known:
@@ -204,7 +193,7 @@ def test_docstring_passes_numpydoc_validation(name):
 @pytest.mark.parametrize("name", [n for n, obj in REFERENCE
                                   if inspect.isclass(obj) or callable(obj)])
 def test_api_objects_have_examples(name):
-    has = {code for code, _ in validate(name)["errors"]} & {"EX01"}
+    has = {code for code, _ in _validate(name)["errors"]} & {"EX01"}
     _compare(name, has, KNOWN_WITHOUT_EXAMPLES.get(name, set()), "no Examples")
 
 
@@ -215,10 +204,18 @@ def test_validation_covers_methods():
     assert "tlfm.ModeShapes.n_modes" in TARGETS
 
 
+def test_validation_reads_the_documented_objects():
+    # ``tlfm.plant`` and ``tlfm.sampled`` name both a function and a module:
+    # the reference documents the functions, so they are what is checked.
+    for name in ("tlfm.plant", "tlfm.sampled"):
+        assert _validate(name)["type"] == "function"
+        assert REFERENCE_OBJECTS[name] is getattr(tlfm, name.split(".")[1])
+
+
 @pytest.mark.parametrize("name", [n for n, obj in REFERENCE
                                   if inspect.isclass(obj) or callable(obj)])
 def test_docstring_examples_run(name):
-    obj = resolve(name)
+    obj = REFERENCE_OBJECTS[name]
     finder = doctest.DocTestFinder(recurse=inspect.isclass(obj))
     runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS
                                    | doctest.NORMALIZE_WHITESPACE)
