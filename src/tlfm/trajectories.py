@@ -127,11 +127,16 @@ class ExponentialTrajectory(Trajectory):
         if self.rates.shape != self.amplitudes.shape:
             raise ValueError(f"rates must have the shape of amplitudes "
                              f"{self.amplitudes.shape}, got {self.rates.shape}")
-        # Flat tuples for the scalar path used by the integrator.
-        self._terms = tuple(
-            tuple(zip(a.tolist(), r.tolist()))
-            for a, r in zip(self.amplitudes, self.rates))
-        self._c = self.constants.tolist()
+        # For the integrator's one-time path: the distinct rates, and the rows
+        # mapping their exponentials to (position, velocity, acceleration).
+        self._rates, index = np.unique(self.rates, return_inverse=True)
+        index = index.reshape(self.rates.shape)
+        rows = np.zeros((3, 2, self._rates.size))
+        for i in range(2):
+            for a, lam, k in zip(self.amplitudes[i], self.rates[i], index[i]):
+                rows[:, i, k] += a * np.array([1.0, lam, lam * lam])
+        self._rows = rows.reshape(6, -1)
+        self._offset = np.concatenate([self.constants, np.zeros(4)])
 
     def evaluate(self, t):
         t = np.asarray(t, dtype=float)
@@ -142,17 +147,8 @@ class ExponentialTrajectory(Trajectory):
         return out.reshape((3, 2) + t.shape)
 
     def _at(self, t):
-        # One time, as nine Python floats: faster than `evaluate` for solvers.
-        out = [0.0] * 6
-        for i, terms in enumerate(self._terms):
-            pos, vel, acc = self._c[i], 0.0, 0.0
-            for a, lam in terms:
-                e = a * math.exp(lam * t)
-                pos += e
-                vel += lam * e
-                acc += lam * lam * e
-            out[i], out[2 + i], out[4 + i] = pos, vel, acc
-        return out
+        # One time, as an array of the 6 reference values (for solvers).
+        return self._rows @ np.exp(self._rates * t) + self._offset
 
     def final_value(self):
         return self.constants.copy()
@@ -256,7 +252,7 @@ class CallableTrajectory(Trajectory):
         return out.reshape((3, 2) + t.shape)
 
     def _at(self, t):
-        return self.evaluate(t).reshape(6).tolist()
+        return self.evaluate(t).reshape(6)
 
     def final_value(self):
         if self._final is not None:
@@ -292,7 +288,7 @@ def trajectory_system(trajectory, name="trajectory"):
         raise TypeError(f"trajectory must be a Trajectory, got {trajectory!r}")
     if hasattr(trajectory, "_at"):
         def output(t, x, u, params):
-            return np.array(trajectory._at(t))
+            return np.asarray(trajectory._at(t))
     else:
         def output(t, x, u, params):
             return trajectory.evaluate(t).reshape(6)
