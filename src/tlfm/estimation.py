@@ -57,6 +57,7 @@ from filterpy.kalman import predict as kf_predict
 from filterpy.kalman import update as kf_update
 
 from ._linalg import solve_spd
+from .analysis import _equilibrium_jacobian
 from ._names import indexed, state_names
 from ._validation import (as_float_array, check_choice, check_positive_int,
                           check_real, check_square_spd)
@@ -373,25 +374,13 @@ def sensors(params=None, kind="encoders+strain", n_modes=2, *,
 # model; `tlfm.linearize` can replace `_jacobians` when it exists).
 # ----------------------------------------------------------------------
 def _equilibrium_jacobians(model, theta):
-    r"""Exact A, B of the arm at rest at joint angles ``theta`` (δ = 0).
-
-    There :math:`h` and its derivatives vanish (quadratic in
-    :math:`\dot q`), :math:`\partial N/\partial q\,\ddot q = 0`
-    (:math:`\ddot q = 0`), so :math:`A = [0, I; -N^{-1}K, -N^{-1}D]`.
-    """
-    nq = model.nq
-    q = np.zeros(nq)
+    r"""Exact A and B (torque columns) of the arm at rest at joint angles
+    ``theta`` with δ = 0: `tlfm.linearize`'s closed form,
+    :math:`A = [0, I; -N^{-1}K, -N^{-1}D]`, :math:`B = [0; N^{-1}b]`."""
+    q = np.zeros(model.nq)
     q[:2] = theta
-    N = model.mass_matrix(q)
-    rhs = np.hstack([model.stiffness_matrix(), model.damping_matrix(),
-                     model.input_matrix()])
-    sol = solve_spd(N, rhs, "mass matrix")
-    A = np.zeros((2 * nq, 2 * nq))
-    A[:nq, nq:] = np.eye(nq)
-    A[nq:] = -sol[:, :2 * nq]
-    B = np.zeros((2 * nq, 2))
-    B[nq:] = sol[:, 2 * nq:]
-    return A, B
+    A, B = _equilibrium_jacobian(model, q)
+    return A, B[:, :2]
 
 
 def _jacobian_points(x):
