@@ -1,6 +1,26 @@
 """tlfm: the planar two-link flexible manipulator for python-control."""
 
-from .controllers import BacksteppingLaw, backstepping_controller
+from .controllers import (
+    BacksteppingLaw,
+    ComputedTorqueLaw,
+    JointPDLaw,
+    LQRTrackingLaw,
+    SlidingModeLaw,
+    backstepping_controller,
+    backstepping_error_polynomial,
+    computed_torque_controller,
+    lqr_controller,
+    pd_controller,
+    sliding_mode_controller,
+)
+from .comparison import (
+    ComparisonResult,
+    ComparisonStudy,
+    comparison_controllers,
+    perturbed_arms,
+    run_comparison,
+)
+from .montecarlo import MonteCarloResult, SampleFailure, monte_carlo
 from .model import TLFMModel
 from .modes import ModeShapes, mode_shapes
 from .parameters import TABLE2, TLFMParameters
@@ -17,6 +37,23 @@ from .trajectories import (
 
 __all__ = [
     "BacksteppingLaw",
+    "ComparisonResult",
+    "ComparisonStudy",
+    "ComputedTorqueLaw",
+    "JointPDLaw",
+    "LQRTrackingLaw",
+    "MonteCarloResult",
+    "SampleFailure",
+    "SlidingModeLaw",
+    "backstepping_error_polynomial",
+    "comparison_controllers",
+    "computed_torque_controller",
+    "lqr_controller",
+    "monte_carlo",
+    "pd_controller",
+    "perturbed_arms",
+    "run_comparison",
+    "sliding_mode_controller",
     "FusedClosedLoop",
     "ModeShapes",
     "PaperScenario",

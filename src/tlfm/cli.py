@@ -67,6 +67,11 @@ def _cmd_reproduce(args):
     return 0
 
 
+def _cmd_compare(args):
+    from .comparison import compare_main
+    return compare_main(args, stream=sys.stdout)
+
+
 def build_parser():
     """The argument parser of ``tlfm`` (exposed for the documentation)."""
     parser = argparse.ArgumentParser(
@@ -91,6 +96,20 @@ def build_parser():
     rep.add_argument("--step", type=float, default=1e-3,
                      help="output sampling [s] (default 1e-3)")
     rep.set_defaults(func=_cmd_reproduce)
+
+    cmp_ = sub.add_parser("compare", help="compare backstepping with PD, rigid "
+                          "computed torque, sliding mode and LQR, on the "
+                          "nominal arm and on perturbed arms")
+    cmp_.add_argument("--samples", type=int, default=50,
+                      help="number of perturbed arms (default 50)")
+    cmp_.add_argument("--workers", type=int, default=None,
+                      help="worker processes (default: one per core)")
+    cmp_.add_argument("--seed", type=int, default=0,
+                      help="seed of the perturbed arms (default 0)")
+    cmp_.add_argument("--out", default="tlfm-compare",
+                      help="output directory (default ./tlfm-compare)")
+    cmp_.add_argument("--format", choices=("png", "pdf", "svg"), default="png")
+    cmp_.set_defaults(func=_cmd_compare)
     return parser
 
 

@@ -1,0 +1,70 @@
+"""Speed of the Monte Carlo study: perturbed arms x 10 s of the paper
+scenario with backstepping (rtol 1e-6), on one worker process and on two.
+
+Run:  python benchmarks/bench_monte_carlo.py [--arms 200] [--repeat 3]
+
+Two sets of arms:
+
+* ``study``: the ranges of `tlfm.comparison.PERTURBATION_RANGES`.  Most of
+  these arms make the backstepping loop unstable; such a run stops when the
+  arm leaves the model's range (often within 0.1 s), so this set is cheap.
+* ``stable``: every field within +-0.5 %, where backstepping stays stable and
+  every run covers the whole 10 s: the cost of 200 full simulations.
+
+Prints the best and median wall time over repeats (the machine may be
+shared: the best is the fairest figure of the code's own cost), the runs
+that diverged, and the speed-up from one worker to two.
+"""
+
+import argparse
+import statistics
+import time
+
+from tlfm.comparison import PERTURBATION_RANGES, ComparisonStudy
+from tlfm.montecarlo import monte_carlo
+
+SETS = {
+    "study": dict(PERTURBATION_RANGES),
+    "stable": {name: 0.005 for name in PERTURBATION_RANGES},
+}
+
+
+def run(study, samples, workers):
+    start = time.perf_counter()
+    result = monte_carlo(study, samples, workers=workers)
+    elapsed = time.perf_counter() - start
+    diverged = sum(v is not None and v["status"] == "diverged" for v in result.values)
+    return elapsed, diverged, len(result.failures)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--arms", type=int, default=200)
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--sets", nargs="+", default=list(SETS), choices=list(SETS))
+    args = parser.parse_args()
+    study = ComparisonStudy(controllers=("backstepping",), rtol=1e-6)
+    print(f"{args.arms} arms x {study.scenario.t_final:g} s, backstepping, "
+          f"{study.method} rtol {study.rtol:g} atol {study.atol:g}, "
+          f"output every {study.step:g} s; best and median of {args.repeat}")
+    print(f"{'set':<7} {'workers':>7} {'best [s]':>9} {'median [s]':>10} "
+          f"{'diverged':>9} {'failed':>6} {'speed-up':>8}")
+    for name in args.sets:
+        samples = study.perturbed_samples(args.arms, args.seed, SETS[name])
+        best = {}
+        for workers in (1, 2):
+            times, diverged, failed = [], 0, 0
+            for _ in range(args.repeat):
+                elapsed, diverged, failed = run(study, samples, workers)
+                times.append(elapsed)
+            best[workers] = min(times)
+            speedup = f"{best[1] / best[2]:8.2f}" if workers == 2 else f"{'':8}"
+            print(f"{name:<7} {workers:>7} {min(times):9.1f} "
+                  f"{statistics.median(times):10.1f} {diverged:>9} {failed:>6} "
+                  f"{speedup}", flush=True)
+    print("bar: 200 arms x 10 s <= 60 s with two workers")
+
+
+if __name__ == "__main__":
+    main()

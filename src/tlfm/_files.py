@@ -1,0 +1,50 @@
+"""Atomic file writes: a reader never sees a half-written file."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+
+__all__ = ["atomic_write", "write_json", "save_figure"]
+
+
+def atomic_write(path, write):
+    """Call ``write(tmp_path)``, then move the result onto ``path``.
+
+    The temporary file lives in the destination directory, so that
+    `os.replace` is an atomic rename; it is removed if ``write`` fails.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    write : callable
+        ``write(tmp_path)`` creates the file's content at ``tmp_path``.
+    """
+    path = os.fspath(path)
+    directory = os.path.dirname(os.path.abspath(path))
+    base, ext = os.path.splitext(os.path.basename(path))
+    fd, tmp = tempfile.mkstemp(prefix=f".{base}.", suffix=ext, dir=directory)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def write_json(path, data):
+    """Write ``data`` as indented JSON, atomically."""
+    def write(tmp):
+        with open(tmp, "w", encoding="utf-8") as fh:
+            json.dump(data, fh, indent=2, sort_keys=False)
+            fh.write("\n")
+    atomic_write(path, write)
+
+
+def save_figure(fig, path, **kwargs):
+    """``fig.savefig(path)``, atomically (the format from the extension)."""
+    fmt = os.path.splitext(os.fspath(path))[1].lstrip(".") or None
+    atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, **kwargs))

@@ -1,0 +1,336 @@
+r"""Independent simulations through any `concurrent.futures.Executor`.
+
+`monte_carlo` evaluates ``build(sample)`` for every sample and collects the
+results in sample order.  The evaluations are independent, so they run
+wherever an executor sends them:
+
+* in this process (``workers=1``),
+* in a local process pool (the default, one process per core),
+* on a cluster, by passing a ``dask.distributed.Client`` as ``executor``
+  (``pip install "tlfm-control[distributed]"``): the client has the
+  executor's ``submit`` and its futures have ``result`` and
+  ``add_done_callback``, which is all `monte_carlo` uses.
+
+A result depends only on its sample, never on where or in which order it
+ran, so a study drawn from a seed gives the same numbers on every executor.
+A sample whose evaluation raises is kept, with its parameters and the error,
+as a `SampleFailure`: nothing is dropped.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import io
+import math
+import numbers
+import os
+import pickle
+import queue
+from collections.abc import Mapping
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._files import atomic_write
+from ._validation import check_positive_int
+
+__all__ = ["monte_carlo", "MonteCarloResult", "SampleFailure"]
+
+
+@dataclass(frozen=True)
+class SampleFailure:
+    """A sample whose evaluation failed.
+
+    Attributes
+    ----------
+    index : int
+        Position of the sample in the study.
+    sample : object
+        The sample itself (its parameters).
+    error : str
+        ``"ExceptionType: message"``.
+    """
+
+    index: int
+    sample: object
+    error: str
+
+
+def _evaluate(build, sample):
+    # Runs where the executor sends it: exceptions come back as values, so
+    # that one bad sample neither stops the study nor loses its parameters.
+    try:
+        return True, build(sample)
+    except Exception as exc:                    # noqa: BLE001 - reported
+        return False, f"{type(exc).__name__}: {exc}"
+
+
+def _fields(obj):
+    """A sample or value as named fields (for tables), or None."""
+    if isinstance(obj, Mapping):
+        return dict(obj)
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
+    return None
+
+
+def _is_scalar(value):
+    return isinstance(value, (numbers.Number, str, np.number)) or value is None
+
+
+class MonteCarloResult:
+    """Samples and results of a `monte_carlo` study, in sample order.
+
+    Attributes
+    ----------
+    samples : list
+        The samples, as given.
+    values : list
+        ``build(sample)`` for each sample; None where it failed.
+    errors : list of (str or None)
+        The error of each failed sample; None where it succeeded.
+    """
+
+    def __init__(self, samples, values, errors):
+        self.samples, self.values, self.errors = list(samples), list(values), list(errors)
+
+    def __len__(self):
+        return len(self.samples)
+
+    def __repr__(self):
+        return (f"MonteCarloResult({len(self)} samples, "
+                f"{len(self.failures)} failed)")
+
+    @property
+    def succeeded(self):
+        """Boolean array: which samples were evaluated without error."""
+        return np.array([e is None for e in self.errors], dtype=bool)
+
+    @property
+    def failures(self):
+        """The failed samples, each with its parameters and error.
+
+        Returns
+        -------
+        list of SampleFailure
+        """
+        return [SampleFailure(i, s, e) for i, (s, e) in
+                enumerate(zip(self.samples, self.errors)) if e is not None]
+
+    def column(self, name):
+        """One named entry of every result (NaN where absent or failed).
+
+        Parameters
+        ----------
+        name : str
+            A key of the result mappings (or of the sample mappings).
+
+        Returns
+        -------
+        ndarray, shape (len(self),)
+
+        Raises
+        ------
+        KeyError
+            If no sample or result has that entry.
+        """
+        out, found = np.full(len(self), np.nan), False
+        for i, row in enumerate(self.rows()):
+            if name in row:
+                found = True
+                value = row[name]
+                if isinstance(value, numbers.Real):
+                    out[i] = value
+        if not found:
+            raise KeyError(f"no sample or result has an entry {name!r}")
+        return out
+
+    def rows(self):
+        """One flat dict per sample: index, status, error, sample and result fields.
+
+        Sample fields come from a mapping or a dataclass (e.g.
+        `TLFMParameters`), other samples appear as ``sample`` (their repr);
+        result entries that are numbers or strings are included, others
+        (arrays, responses) are left out.
+
+        Returns
+        -------
+        list of dict
+        """
+        rows = []
+        for i, (sample, value, error) in enumerate(
+                zip(self.samples, self.values, self.errors)):
+            row = {"index": i, "status": "ok" if error is None else "failed",
+                   "error": error or ""}
+            fields = _fields(sample)
+            if fields is None:
+                row["sample"] = repr(sample)
+            else:
+                row.update((k, v) for k, v in fields.items() if _is_scalar(v))
+            fields = _fields(value)
+            if fields is not None:
+                row.update((k, v) for k, v in fields.items() if _is_scalar(v))
+            rows.append(row)
+        return rows
+
+    def to_csv(self, path=None):
+        """The rows as CSV, written atomically to ``path`` if given.
+
+        Parameters
+        ----------
+        path : str or os.PathLike, optional
+
+        Returns
+        -------
+        str
+            The CSV text (floats with ``repr`` precision).
+        """
+        text = csv_text(self.rows())
+        if path is not None:
+            write_text(path, text)
+        return text
+
+
+def _format(value):
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value)) if math.isfinite(value) else str(float(value))
+    return value
+
+
+def csv_text(rows):
+    """Dict rows as CSV text: the union of their keys as columns, in order
+    of appearance; floats at full precision, ``inf``/``nan`` spelled out."""
+    columns = list(dict.fromkeys(k for row in rows for k in row))
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=columns, lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: _format(v) for k, v in row.items()})
+    return buffer.getvalue()
+
+
+def write_text(path, text):
+    """Write ``text`` to ``path`` atomically (UTF-8)."""
+    def write(tmp):
+        with open(tmp, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+    atomic_write(path, write)
+
+
+def monte_carlo(build, samples, executor=None, *, workers=None, progress=None,
+                out=None):
+    """Evaluate ``build(sample)`` for every sample, in parallel.
+
+    Parameters
+    ----------
+    build : callable
+        ``build(sample) -> value``: one independent simulation.  It must be
+        picklable for process pools and clusters (a module-level function or
+        an instance of a module-level class).  Its value is kept as it is;
+        for tables and CSV it should be a mapping of names to numbers (or
+        strings).
+    samples : iterable
+        The samples (their parameters), e.g. dicts or `TLFMParameters`.
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
+        Where to run.  None: a `concurrent.futures.ProcessPoolExecutor` of
+        ``workers`` processes, created and shut down here (or, with
+        ``workers=1``, this process).  A given executor is used and left
+        open.
+    workers : int, optional
+        Processes of the default pool; ``os.cpu_count()`` if None.  Only
+        with ``executor=None``.
+    progress : callable, optional
+        ``progress(done, total)``, called in this thread after each sample
+        completes (in completion order).
+    out : str or os.PathLike, optional
+        Write `MonteCarloResult.to_csv` there (atomically) at the end.
+
+    Returns
+    -------
+    MonteCarloResult
+        Values and errors in sample order.  A sample that raised, or whose
+        worker died, has its error in ``errors`` and appears in
+        ``failures`` with its parameters.
+
+    Raises
+    ------
+    TypeError
+        If ``build`` is not callable, or is not picklable while a process
+        pool is to run it.
+    ValueError
+        If ``workers`` is given with an ``executor``, or is not positive.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> result = tlfm.monte_carlo(abs, [-1.5, 2.0], workers=1)
+    >>> result.values
+    [1.5, 2.0]
+    """
+    if not callable(build):
+        raise TypeError(f"build must be callable, got {build!r}")
+    samples = list(samples)
+    if executor is not None and workers is not None:
+        raise ValueError(f"workers={workers!r} applies to the default pool "
+                         "only; size the executor you pass instead")
+    if workers is not None:
+        workers = check_positive_int("workers", workers)
+    if executor is None and (workers == 1 or len(samples) <= 1):
+        return _finish(samples, _run_serial(build, samples, progress), out)
+    if executor is not None:
+        return _finish(samples, _run_with(executor, build, samples, progress), out)
+    try:
+        pickle.dumps(build)
+    except Exception as exc:
+        raise TypeError(f"build must be picklable to run in a process pool "
+                        f"(use a module-level function or workers=1): {exc}") from exc
+    count = min(workers or os.cpu_count() or 1, len(samples))
+    with ProcessPoolExecutor(max_workers=count) as pool:
+        outcomes = _run_with(pool, build, samples, progress)
+    return _finish(samples, outcomes, out)
+
+
+def _run_serial(build, samples, progress):
+    outcomes = []
+    for sample in samples:
+        outcomes.append(_evaluate(build, sample))
+        if progress is not None:
+            progress(len(outcomes), len(samples))
+    return outcomes
+
+
+def _run_with(executor, build, samples, progress):
+    done = queue.SimpleQueue()
+    futures = []
+    try:
+        for index, sample in enumerate(samples):
+            future = executor.submit(_evaluate, build, sample)
+            future.add_done_callback(lambda f, i=index: done.put(i))
+            futures.append(future)
+        outcomes = [None] * len(samples)
+        for count in range(1, len(samples) + 1):
+            index = done.get()
+            try:
+                outcomes[index] = futures[index].result()
+            except Exception as exc:           # noqa: BLE001 - reported
+                # The worker could not run it (died, or the sample does not
+                # pickle): a failure of this sample, with its parameters.
+                outcomes[index] = (False, f"{type(exc).__name__}: {exc}")
+            if progress is not None:
+                progress(count, len(samples))
+    except BaseException:
+        for future in futures:
+            future.cancel()
+        raise
+    return outcomes
+
+
+def _finish(samples, outcomes, out):
+    values = [value if ok else None for ok, value in outcomes]
+    errors = [None if ok else value for ok, value in outcomes]
+    result = MonteCarloResult(samples, values, errors)
+    if out is not None:
+        result.to_csv(out)
+    return result
