@@ -18,7 +18,8 @@ error, its largest value after 2 s, the 2 % settling time, the largest
 torque, the control energy and the RMS tip deflection after 3 s (residual
 vibration).  A run whose arm leaves the model's range (a tip deflection
 angle above `DIVERGENCE_TIP_ANGLE` or a joint error above π) is stopped and
-reported as *diverged*; it counts as infinitely bad on every metric.  The
+reported as *diverged*; it counts as infinitely bad on every metric.  (Left
+alone, such a run grinds the solver for minutes before it fails.)  The
 runs are independent samples of `monte_carlo`, so they spread over processes
 or a cluster.
 """
@@ -261,14 +262,27 @@ def _controller(name, params, n_modes, mode_shapes, c1, c2):
                                   np.array(c2), names=(name,))[name]
 
 
-def _divergence_event(plant, trajectory):
-    """Terminal solve_ivp event: the arm leaves the model's range."""
+class StepBudgetExceeded(RuntimeError):
+    """An integration needed more solver steps than its budget."""
+
+
+def _watchdog(plant, trajectory, tip_angle, max_steps):
+    """Terminal solve_ivp event: the arm left the model's range (if
+    ``tip_angle``); it also enforces the step budget (if ``max_steps``)."""
     # Called once per solver step: plain floats, one small matmul.
     nq = plant.model.nq
-    tip_map = plant.model.tip_deflection(np.eye(nq)).T / DIVERGENCE_TIP_ANGLE
+    tip_map = plant.model.tip_deflection(np.eye(nq)).T / (tip_angle or math.inf)
     reference = trajectory.trajectory._at
+    steps = [0]
 
     def event(t, x):
+        steps[0] += 1
+        if max_steps is not None and steps[0] > max_steps:
+            raise StepBudgetExceeded(
+                f"more than {max_steps} solver steps by t = {t:.6g} s "
+                f"(largest |state| {np.abs(x).max():.3g})")
+        if tip_angle is None:
+            return 1.0
         tip1, tip2 = (tip_map @ x[:nq]).tolist()
         ref = reference(t)
         error = max(abs(ref[0] - x[0]), abs(ref[1] - x[1])) / math.pi
@@ -333,6 +347,16 @@ class ComparisonStudy:
         Disturbance onset [s].
     sinusoid_frequency : float, default 1.0
         [Hz].
+    divergence_angle : float or None, default DIVERGENCE_TIP_ANGLE
+        Stop a run, as diverged, once a tip deflection angle exceeds it
+        [rad] (or a joint error exceeds π).  None lets a diverging run go on
+        until the solver fails or exhausts ``max_steps``.
+    max_steps : int or None, default 100000
+        Step budget of one run: an integration that needs more fails (ten
+        times what the stiffest run of the study takes), so that no sample
+        can hold a worker indefinitely.  None: no budget.
+    controllers : tuple of str, default CONTROLLERS
+        The controllers to run.
 
     Examples
     --------
@@ -350,6 +374,8 @@ class ComparisonStudy:
     disturbance_amplitude: float = 0.05
     disturbance_start: float = 3.0
     sinusoid_frequency: float = 1.0
+    divergence_angle: float = DIVERGENCE_TIP_ANGLE
+    max_steps: int = 100_000
     controllers: tuple = field(default=CONTROLLERS)
 
     def __post_init__(self):
@@ -366,6 +392,12 @@ class ComparisonStudy:
             "disturbance_start", self.disturbance_start, nonnegative=True))
         object.__setattr__(self, "sinusoid_frequency", check_real(
             "sinusoid_frequency", self.sinusoid_frequency, positive=True))
+        if self.divergence_angle is not None:
+            object.__setattr__(self, "divergence_angle", check_real(
+                "divergence_angle", self.divergence_angle, positive=True))
+        if self.max_steps is not None:
+            object.__setattr__(self, "max_steps",
+                               check_positive_int("max_steps", self.max_steps))
         controllers = tuple(self.controllers)
         for name in controllers:
             check_choice("controllers", name, CONTROLLERS)
@@ -419,12 +451,14 @@ class ComparisonStudy:
             Outputs of `closed_loop`, up to the end or to divergence.
         diverged : bool
             Whether the run was stopped because the arm left the model's
-            range (`DIVERGENCE_TIP_ANGLE`, or a joint error above π).
+            range (a tip deflection angle above ``divergence_angle``, or a
+            joint error above π).
 
         Raises
         ------
         RuntimeError
-            If the integration fails (the solver's message is included).
+            If the integration fails (the solver's message is included), e.g.
+        because it needs more than ``max_steps`` steps.
         """
         s = self.scenario
         plant = s.plant(plant_params)
@@ -434,11 +468,13 @@ class ComparisonStudy:
         x0 = np.zeros(loop.nstates)
         x0[:s.initial_state.size] = s.initial_state
         solver = dict(method=self.method, rtol=self.rtol, atol=self.atol,
-                      events=_divergence_event(plant, s.trajectory))
+                      events=_watchdog(plant, s.trajectory, self.divergence_angle,
+                                       self.max_steps))
         try:
             response = _response(loop, T, x0, solver)
         except (RuntimeError, FloatingPointError, np.linalg.LinAlgError) as exc:
-            raise RuntimeError(f"{controller} run failed to integrate: {exc}") from exc
+            raise RuntimeError(f"{controller} run failed to integrate: "
+                               f"{type(exc).__name__}: {exc}") from exc
         # solve_ivp stops early only at the terminal event (failures raise).
         diverged = response.time[-1] < T[-1]
         return response, bool(diverged)

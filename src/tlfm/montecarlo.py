@@ -148,7 +148,7 @@ class MonteCarloResult:
         return out
 
     def rows(self):
-        """One flat dict per sample: index, status, error, sample and result fields.
+        """One flat dict per sample: index, outcome, error, sample and result fields.
 
         Sample fields come from a mapping or a dataclass (e.g.
         `TLFMParameters`), other samples appear as ``sample`` (their repr);
@@ -162,7 +162,7 @@ class MonteCarloResult:
         rows = []
         for i, (sample, value, error) in enumerate(
                 zip(self.samples, self.values, self.errors)):
-            row = {"index": i, "status": "ok" if error is None else "failed",
+            row = {"index": i, "outcome": "ok" if error is None else "failed",
                    "error": error or ""}
             fields = _fields(sample)
             if fields is None:
