@@ -11,9 +11,10 @@ Two sets of arms:
 * ``stable``: every field within +-0.5 %, where backstepping stays stable and
   every run covers the whole 10 s: the cost of 200 full simulations.
 
-Prints the best and median wall time over repeats (the machine may be
-shared: the best is the fairest figure of the code's own cost), the runs
-that diverged, and the speed-up from one worker to two.
+Prints the best and median wall time over repeats, one and two workers
+interleaved so that both see the same load (the machine may be shared: the
+best is the fairest figure of the code's own cost), the runs that diverged,
+and the speed-up from one worker to two (ratio of the best times).
 """
 
 import argparse
@@ -52,17 +53,19 @@ def main():
           f"{'diverged':>9} {'failed':>6} {'speed-up':>8}")
     for name in args.sets:
         samples = study.perturbed_samples(args.arms, args.seed, SETS[name])
-        best = {}
+        # Interleave the worker counts, so that both see the same load.
+        times, outcome = {1: [], 2: []}, {}
+        for _ in range(args.repeat):
+            for workers in (1, 2):
+                elapsed, *outcome[workers] = run(study, samples, workers)
+                times[workers].append(elapsed)
         for workers in (1, 2):
-            times, diverged, failed = [], 0, 0
-            for _ in range(args.repeat):
-                elapsed, diverged, failed = run(study, samples, workers)
-                times.append(elapsed)
-            best[workers] = min(times)
-            speedup = f"{best[1] / best[2]:8.2f}" if workers == 2 else f"{'':8}"
-            print(f"{name:<7} {workers:>7} {min(times):9.1f} "
-                  f"{statistics.median(times):10.1f} {diverged:>9} {failed:>6} "
-                  f"{speedup}", flush=True)
+            best = min(times[workers])
+            speedup = (f"{min(times[1]) / best:8.2f}" if workers == 2 else f"{'':8}")
+            diverged, failed = outcome[workers]
+            print(f"{name:<7} {workers:>7} {best:9.1f} "
+                  f"{statistics.median(times[workers]):10.1f} {diverged:>9} "
+                  f"{failed:>6} {speedup}", flush=True)
     print("bar: 200 arms x 10 s <= 60 s with two workers")
 
 

@@ -272,3 +272,14 @@ def test_study_report_and_files(tmp_path):
     robust = result.robustness_table()
     assert [r["controller"] for r in robust] == ["backstepping", "pd"]
     assert all(r["arms"] == 1 and r["failed"] == 0 for r in robust)
+
+
+def test_cli_compare_arguments(capsys):
+    from tlfm.cli import build_parser, main
+    args = build_parser().parse_args(["compare", "--samples", "3", "--workers", "2",
+                                      "--out", "somewhere"])
+    assert (args.samples, args.workers, args.out, args.seed) == (3, 2, "somewhere", 0)
+    with pytest.raises(SystemExit) as exit_:
+        main(["compare", "--samples", "-1"])
+    assert exit_.value.code == 2
+    assert "samples must be >= 0, got -1" in capsys.readouterr().err

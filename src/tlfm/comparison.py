@@ -44,7 +44,7 @@ from ._files import save_figure
 from ._validation import check_choice, check_positive_int, check_real
 from .metrics import (control_energy, iae, ise, max_abs_after, rms_after,
                       settling_time, signal)
-from .montecarlo import csv_text, monte_carlo, write_text
+from .montecarlo import _csv_text, _write_text, monte_carlo
 from .parameters import TLFMParameters
 from .scenarios import FusedClosedLoop, PaperScenario, closed_loop
 from .signals import disturbance as make_disturbance
@@ -98,7 +98,7 @@ PERTURBATION_RANGES = MappingProxyType({
 })
 
 #: Disturbances of the nominal-arm runs: torque on both joints from
-#: ``start`` = 3 s (after the trajectory has settled within 2 %), amplitude
+#: ``start`` = 3 s (when the reference has settled within 2 %), amplitude
 #: 0.05 N m (a tenth of the paper's torque range), the sinusoid at 1 Hz.
 STUDY_DISTURBANCES = ("none", "step", "sinusoid")
 
@@ -116,8 +116,8 @@ METRICS = MappingProxyType({
 })
 
 #: A tip deflection angle w(L)/L [rad] beyond which a run is stopped as
-#: diverged: ten times the largest the paper scenario produces, far outside
-#: the small-deflection range of the assumed-modes model.
+#: diverged: ten times the largest the paper scenario produces (0.045 rad),
+#: far outside the small-deflection range of the assumed-modes model.
 DIVERGENCE_TIP_ANGLE = 0.5
 
 _FIELDS = frozenset(TLFMParameters.field_names())
@@ -134,8 +134,8 @@ def comparison_controllers(params=None, n_modes=2, mode_shapes="clamped-free",
     n_modes : int, default 2
     mode_shapes : {"clamped-free", "clamped-mass"}, default "clamped-free"
     c1, c2 : array_like, default (2, 40)
-        Backstepping gains (eq 27).  The other controllers follow the rule of
-        `tlfm.controllers` (the gains of eq 27), whatever these are.
+        Gains of the backstepping law.  The other controllers' gain rule
+        (`tlfm.controllers`) always refers to the gains of eq (27).
     names : sequence of str, default CONTROLLERS
 
     Returns
@@ -236,6 +236,16 @@ def run_metrics(response, theta_final, theta_initial):
     ------
     ValueError
         If the response lacks a signal or ends before 3 s.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> from tlfm.comparison import ComparisonStudy, run_metrics
+    >>> study = ComparisonStudy(scenario=tlfm.paper_scenario(t_final=3.0))
+    >>> response, diverged = study.simulate("pd")
+    >>> m = run_metrics(response, (0.7854, 0.5236), (0.01, 0.01))
+    >>> round(m["max_torque"], 2)
+    1.86
     """
     t = np.asarray(response.time, dtype=float)
     theta = signal(response, "theta")
@@ -262,7 +272,7 @@ def _controller(name, params, n_modes, mode_shapes, c1, c2):
                                   np.array(c2), names=(name,))[name]
 
 
-class StepBudgetExceeded(RuntimeError):
+class _StepBudgetExceeded(RuntimeError):
     """An integration needed more solver steps than its budget."""
 
 
@@ -278,7 +288,7 @@ def _watchdog(plant, trajectory, tip_angle, max_steps):
     def event(t, x):
         steps[0] += 1
         if max_steps is not None and steps[0] > max_steps:
-            raise StepBudgetExceeded(
+            raise _StepBudgetExceeded(
                 f"more than {max_steps} solver steps by t = {t:.6g} s "
                 f"(largest |state| {np.abs(x).max():.3g})")
         if tip_angle is None:
@@ -352,9 +362,9 @@ class ComparisonStudy:
         [rad] (or a joint error exceeds π).  None lets a diverging run go on
         until the solver fails or exhausts ``max_steps``.
     max_steps : int or None, default 100000
-        Step budget of one run: an integration that needs more fails (ten
-        times what the stiffest run of the study takes), so that no sample
-        can hold a worker indefinitely.  None: no budget.
+        Step budget of one run: an integration that needs more fails (about
+        ten times the 9000 steps of the longest runs of the study), so that
+        no sample can hold a worker indefinitely.  None: no budget.
     controllers : tuple of str, default CONTROLLERS
         The controllers to run.
 
@@ -583,6 +593,15 @@ class ComparisonResult:
         Wall time [s].
     workers : str
         Where it ran.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> study = tlfm.ComparisonStudy(scenario=tlfm.paper_scenario(t_final=3.0),
+    ...                              controllers=("pd",))
+    >>> result = tlfm.run_comparison(samples=0, workers=1, study=study)
+    >>> [r["disturbance"] for r in result.nominal_table()]
+    ['none', 'step', 'sinusoid']
     """
 
     study: ComparisonStudy
@@ -743,12 +762,12 @@ class ComparisonResult:
 
         def text_file(name, text):
             path = os.path.join(out, name)
-            write_text(path, text)
+            _write_text(path, text)
             paths.append(path)
 
         text_file("comparison.txt", self.text())
-        text_file("nominal.csv", csv_text(self.nominal_table()))
-        text_file("robustness.csv", csv_text(self.robustness_table()))
+        text_file("nominal.csv", _csv_text(self.nominal_table()))
+        text_file("robustness.csv", _csv_text(self.robustness_table()))
         text_file("runs.csv", self.runs.to_csv())
         for d in STUDY_DISTURBANCES:
             responses = self.responses(d)
@@ -801,6 +820,15 @@ class ProgressBar:
     width : int, default 30
         Bar width in characters.
     label : str, default ""
+
+    Examples
+    --------
+    >>> import io
+    >>> from tlfm.comparison import ProgressBar
+    >>> out = io.StringIO()
+    >>> bar = ProgressBar(out, width=10)
+    >>> bar(5, 10); out.getvalue().strip()[:14]
+    '[#####.....] 5'
     """
 
     def __init__(self, stream=None, width=30, label=""):
@@ -851,6 +879,13 @@ def run_comparison(samples=50, seed=0, workers=None, executor=None, out=None,
     ------
     ValueError
         If ``samples``, ``seed`` or ``workers`` is invalid.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> result = tlfm.run_comparison(samples=100, workers=2,
+    ...                              out="tlfm-compare")  # doctest: +SKIP
+    >>> print(result.text())                             # doctest: +SKIP
     """
     study = ComparisonStudy() if study is None else study
     samples = check_positive_int("samples", samples, minimum=0)
@@ -870,7 +905,26 @@ def run_comparison(samples=50, seed=0, workers=None, executor=None, out=None,
 
 
 def compare_main(args, stream=None):
-    """Entry of ``tlfm compare`` (arguments from `tlfm.cli`)."""
+    """Entry of ``tlfm compare``: run, print the report, write the files.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``samples``, ``seed``, ``workers``, ``out``, ``format`` (`tlfm.cli`).
+    stream : file, optional
+        Where the report goes (standard output if None); the progress bar
+        goes to standard error when that is a terminal.
+
+    Returns
+    -------
+    int
+        Exit status 0.
+
+    Examples
+    --------
+    >>> from tlfm.cli import main
+    >>> main(["compare", "--samples", "10", "--workers", "2"])  # doctest: +SKIP
+    """
     stream = sys.stdout if stream is None else stream
     progress = ProgressBar(label="tlfm compare ") if sys.stderr.isatty() else None
     result = run_comparison(samples=args.samples, seed=args.seed,

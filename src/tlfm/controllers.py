@@ -448,6 +448,15 @@ class JointPDLaw:
     Outputs ``e2`` = :math:`\dot e` and ``V`` = :math:`\tfrac12(\dot e^\top
     J \dot e + e^\top K_p e)` [J], the energy of the rigid linear design,
     which decreases along it as :math:`-\dot e^\top (B_{eq} + K_d)\dot e`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tlfm.controllers import JointPDLaw
+    >>> law = JointPDLaw(kp=(2.0, 1.0), kd=(0.5, 0.1), inertia=(1.0, 1.0), n_modes=2)
+    >>> x = np.zeros(12); reference = np.r_[0.1, 0.0, 0.0, 0.0, 0.0, 0.0]
+    >>> law(x, reference)[0]
+    array([0.2, 0. ])
     """
 
     def __init__(self, kp, kd, inertia, n_modes):
@@ -492,6 +501,15 @@ class ComputedTorqueLaw:
     :math:`\ddot e + k_d\dot e + k_p e = 0` (:math:`\dot V = -\dot e^\top
     k_d \dot e`).  The plant's ``terms`` at the true state are not used: the
     law evaluates its model at the straight configuration.
+
+    Examples
+    --------
+    >>> import numpy as np, tlfm
+    >>> from tlfm.controllers import ComputedTorqueLaw
+    >>> law = ComputedTorqueLaw(tlfm.TLFMModel(), kp=(5, 1601), kd=(4, 80))
+    >>> reference = np.r_[0.0, 0.0, 0.0, 0.0, 1.0, 0.0]   # accelerate joint 1
+    >>> bool(law(np.zeros(12), reference)[0][0] > 0)
+    True
     """
 
     def __init__(self, model, kp, kd):
@@ -542,6 +560,15 @@ class SlidingModeLaw:
     Outputs ``e2`` = :math:`s` [rad/s] and ``V`` = :math:`\tfrac12 s^\top
     s`, whose decrease :math:`s^\top \dot s \le -\eta |s|` outside the layer
     is the reaching condition.
+
+    Examples
+    --------
+    >>> import numpy as np, tlfm
+    >>> from tlfm.controllers import SlidingModeLaw
+    >>> law = SlidingModeLaw(tlfm.TLFMModel(), (2, 40), (1, 10), (0.01, 0.01))
+    >>> s = law(np.zeros(12), np.r_[0.0, 0.0, 1.0, 0.0, 0.0, 0.0])[2]
+    >>> s                                 # e' = 1 rad/s on joint 1
+    array([1., 0.])
     """
 
     def __init__(self, model, bandwidth, gain, layer):
@@ -594,6 +621,13 @@ class LQRTrackingLaw:
     -----
     Outputs ``e2`` = :math:`\dot e` and ``V`` = :math:`(x_d - x)^\top S
     (x_d - x)`, the cost to go of the linear design.
+
+    Examples
+    --------
+    >>> import numpy as np, tlfm
+    >>> law = tlfm.lqr_controller().law
+    >>> law(np.zeros(12), np.zeros(6))[0]      # on the reference: no torque
+    array([0., 0.])
     """
 
     def __init__(self, gain, cost, inertia, joint_damping):

@@ -51,6 +51,12 @@ class SampleFailure:
         The sample itself (its parameters).
     error : str
         ``"ExceptionType: message"``.
+
+    Examples
+    --------
+    >>> import math, tlfm
+    >>> tlfm.monte_carlo(math.sqrt, [4.0, -1.0], workers=1).failures
+    [SampleFailure(index=1, sample=-1.0, error='ValueError: math domain error')]
     """
 
     index: int
@@ -91,6 +97,18 @@ class MonteCarloResult:
         ``build(sample)`` for each sample; None where it failed.
     errors : list of (str or None)
         The error of each failed sample; None where it succeeded.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> result = tlfm.monte_carlo(lambda s: {"twice": 2 * s["x"]},
+    ...                           [{"x": 1.0}, {"x": 2.5}], workers=1)
+    >>> result.column("twice")
+    array([2., 5.])
+    >>> print(result.to_csv(), end="")
+    index,outcome,error,x,twice
+    0,ok,,1.0,2.0
+    1,ok,,2.5,5.0
     """
 
     def __init__(self, samples, values, errors):
@@ -187,9 +205,9 @@ class MonteCarloResult:
         str
             The CSV text (floats with ``repr`` precision).
         """
-        text = csv_text(self.rows())
+        text = _csv_text(self.rows())
         if path is not None:
-            write_text(path, text)
+            _write_text(path, text)
         return text
 
 
@@ -199,7 +217,7 @@ def _format(value):
     return value
 
 
-def csv_text(rows):
+def _csv_text(rows):
     """Dict rows as CSV text: the union of their keys as columns, in order
     of appearance; floats at full precision, ``inf``/``nan`` spelled out."""
     columns = list(dict.fromkeys(k for row in rows for k in row))
@@ -211,7 +229,7 @@ def csv_text(rows):
     return buffer.getvalue()
 
 
-def write_text(path, text):
+def _write_text(path, text):
     """Write ``text`` to ``path`` atomically (UTF-8)."""
     def write(tmp):
         with open(tmp, "w", encoding="utf-8", newline="") as fh:

@@ -37,8 +37,9 @@ def plot_comparison_overlay(responses, title=None):
     Returns
     -------
     matplotlib.figure.Figure
-        3 x 2 axes: rows |joint error| (log scale), torque, tip deflection
-        angle; columns joint / link 1 and 2.
+        3 x 2 axes: rows |joint error| (log scale, floored at 1e-9 rad, the
+        solver's noise), torque, tip deflection angle; columns joint / link
+        1 and 2.
 
     Raises
     ------
