@@ -24,20 +24,24 @@ errors = {"payload Mp": np.array([-0.3, -0.15, 0.0, 0.15, 0.3]),
 
 
 def arm(label, error):
+    if error == 0:
+        return "nominal", {}
     if label == "payload Mp":
-        return {"Mp": nominal.Mp * (1 + error)}
-    return {"EI1": nominal.EI1 * (1 + error), "EI2": nominal.EI2 * (1 + error)}
+        return f"Mp {error:+.0%}", {"Mp": nominal.Mp * (1 + error)}
+    return f"EI {error:+.0%}", {"EI1": nominal.EI1 * (1 + error),
+                                "EI2": nominal.EI2 * (1 + error)}
 
 
-samples = [{"controller": c, "arm": f"{label} {e:+.0%}", **arm(label, e)}
-           for label, grid in errors.items() for e in grid for c in CONTROLLERS]
+# One run per controller and distinct arm (the nominal arm is in both sweeps).
+arms = dict(arm(label, e) for label, grid in errors.items() for e in grid)
+samples = [{"controller": c, "arm": name, **fields}
+           for name, fields in arms.items() for c in CONTROLLERS]
 result = tlfm.monte_carlo(study, samples)
 assert not result.failures
-
-sweeps = {label: {c: [] for c in CONTROLLERS} for label in errors}
-for sample, value in zip(samples, result.values):
-    label = sample["arm"].rsplit(" ", 1)[0]
-    sweeps[label][sample["controller"]].append(value["max_error_after_2s"])
+metric = {(s["arm"], s["controller"]): v["max_error_after_2s"]
+          for s, v in zip(samples, result.values)}
+sweeps = {label: {c: [metric[arm(label, e)[0], c] for e in grid] for c in CONTROLLERS}
+          for label, grid in errors.items()}
 
 # %%
 # The rigid designs and LQR hardly notice: PD lags the most (it has no
