@@ -142,9 +142,10 @@ def test_sliding_mode_layer_and_gain_rule():
     np.testing.assert_allclose(accel, smc.gain, rtol=1e-12)
 
 
+@pytest.mark.parametrize("payload", [0.145, 0.2])    # plant = / != the model
 @pytest.mark.parametrize("name", COMPARISON)
-def test_fused_loop_equals_the_interconnect(name):
-    params = tlfm.TLFMParameters.paper(payload=0.2)    # plant != nominal model
+def test_fused_loop_equals_the_interconnect(name, payload):
+    params = tlfm.TLFMParameters.paper(payload=payload)
     scenario = tlfm.paper_scenario(t_final=0.1)
     controller = comparison_controllers(names=(name,))[name]
     plant = scenario.plant(params)
