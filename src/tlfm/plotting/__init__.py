@@ -6,6 +6,11 @@ from .analysis import (
     plot_mode_shapes,
     plot_pole_zero,
 )
+from .comparison import (
+    plot_comparison_overlay,
+    plot_robustness_boxplots,
+    plot_robustness_sweep,
+)
 from .estimation import (
     plot_estimation_error,
     plot_modal_estimates,
@@ -15,11 +20,14 @@ from .paper import plot_paper_figures
 
 __all__ = [
     "plot_bode_collocated_vs_tip",
+    "plot_comparison_overlay",
     "plot_estimation_error",
     "plot_frequency_map",
     "plot_modal_estimates",
     "plot_mode_shapes",
     "plot_paper_figures",
     "plot_pole_zero",
+    "plot_robustness_boxplots",
+    "plot_robustness_sweep",
     "plot_tracking_comparison",
 ]
