@@ -117,5 +117,5 @@ def test_failed_integration_says_so():
     # integration fails, and the error says which scenario and why.
     s = tlfm.paper_scenario(t_final=6.0)
     true = s.params.replace(EI1=0.95 * s.params.EI1)
-    with pytest.raises(RuntimeError, match="paper scenario integration failed"):
+    with pytest.raises(RuntimeError, match="integration failed: the loop diverged after"):
         s.simulate(plant_params=true, step=1e-2, rtol=1e-6, atol=1e-9)

@@ -46,7 +46,8 @@ from .metrics import (control_energy, iae, ise, max_abs_after, rms_after,
                       settling_time, signal)
 from .montecarlo import _csv_text, _write_text, monte_carlo
 from .parameters import TLFMParameters
-from .scenarios import FusedClosedLoop, PaperScenario, closed_loop
+from .scenarios import (DIVERGENCE_TIP_ANGLE, FusedClosedLoop, PaperScenario,
+                        closed_loop, divergence_event)
 from .signals import disturbance as make_disturbance
 
 __all__ = [
@@ -114,11 +115,6 @@ METRICS = MappingProxyType({
     "rms_tip_after_3s": ("rad", "RMS over t >= 3 s of the tip deflection "
                          "angles (norm over the links): residual vibration"),
 })
-
-#: A tip deflection angle w(L)/L [rad] beyond which a run is stopped as
-#: diverged: ten times the largest the paper scenario produces (0.045 rad),
-#: far outside the small-deflection range of the assumed-modes model.
-DIVERGENCE_TIP_ANGLE = 0.5
 
 _FIELDS = frozenset(TLFMParameters.field_names())
 
@@ -270,37 +266,6 @@ def _controller(name, params, n_modes, mode_shapes, c1, c2):
     # Built once per process (workers receive the study, not the systems).
     return comparison_controllers(params, n_modes, mode_shapes, np.array(c1),
                                   np.array(c2), names=(name,))[name]
-
-
-class _StepBudgetExceeded(RuntimeError):
-    """An integration needed more solver steps than its budget."""
-
-
-def _watchdog(plant, trajectory, tip_angle, max_steps):
-    """Terminal solve_ivp event: the arm left the model's range (if
-    ``tip_angle``); it also enforces the step budget (if ``max_steps``)."""
-    # Called once per solver step: plain floats, one small matmul.
-    nq = plant.model.nq
-    tip_map = plant.model.tip_deflection(np.eye(nq)).T / (tip_angle or math.inf)
-    reference = trajectory.trajectory._at
-    steps = [0]
-
-    def event(t, x):
-        steps[0] += 1
-        if max_steps is not None and steps[0] > max_steps:
-            raise _StepBudgetExceeded(
-                f"more than {max_steps} solver steps by t = {t:.6g} s "
-                f"(largest |state| {np.abs(x).max():.3g})")
-        if tip_angle is None:
-            return 1.0
-        tip1, tip2 = (tip_map @ x[:nq]).tolist()
-        ref = reference(t)
-        error = max(abs(ref[0] - x[0]), abs(ref[1] - x[1])) / math.pi
-        return 1.0 - max(abs(tip1), abs(tip2), error)
-
-    event.terminal = True
-    event.direction = -1.0
-    return event
 
 
 def _response(loop, T, x0, solver):
@@ -478,7 +443,7 @@ class ComparisonStudy:
         x0 = np.zeros(loop.nstates)
         x0[:s.initial_state.size] = s.initial_state
         solver = dict(method=self.method, rtol=self.rtol, atol=self.atol,
-                      events=_watchdog(plant, s.trajectory, self.divergence_angle,
+                      events=divergence_event(plant, s.trajectory, self.divergence_angle,
                                        self.max_steps))
         try:
             response = _response(loop, T, x0, solver)

@@ -34,7 +34,8 @@ from .parameters import TLFMParameters
 from .plant import TLFMPlant, plant as make_plant
 from .trajectories import paper_trajectory
 
-__all__ = ["closed_loop", "paper_scenario", "PaperScenario", "FusedClosedLoop"]
+__all__ = ["closed_loop", "paper_scenario", "PaperScenario", "FusedClosedLoop",
+           "divergence_event", "StepBudgetExceeded", "DIVERGENCE_TIP_ANGLE"]
 
 _REFERENCE = indexed("theta_d", 2) + indexed("dtheta_d", 2) + indexed("ddtheta_d", 2)
 _CONTROLLER_OUTPUTS = indexed("tau", 2) + indexed("e1", 2) + indexed("e2", 2) + ["V"]
@@ -355,6 +356,60 @@ def closed_loop(plant, controller, trajectory, disturbance=None, noise=None,
     return _interconnect(plant, controller, trajectory, disturbance, noise, name)
 
 
+#: A tip deflection angle w(L)/L [rad] beyond which a simulation is stopped
+#: as diverged: ten times the largest the paper scenario produces (0.045
+#: rad), far outside the small-deflection range of the assumed-modes model.
+DIVERGENCE_TIP_ANGLE = 0.5
+
+
+class StepBudgetExceeded(RuntimeError):
+    """An integration needed more solver steps than its budget."""
+
+
+def divergence_event(plant, trajectory, tip_angle=None, max_steps=None):
+    """A terminal `scipy.integrate.solve_ivp` event for a diverging loop.
+
+    Parameters
+    ----------
+    plant : TLFMPlant
+    trajectory : control.NonlinearIOSystem
+        A trajectory block of this package (with ``.trajectory``).
+    tip_angle : float, optional
+        Stop once a tip deflection angle exceeds it [rad] or a joint error
+        exceeds pi; None never stops (only the step budget applies).
+    max_steps : int, optional
+        Raise `StepBudgetExceeded` after this many solver steps.
+
+    Returns
+    -------
+    callable
+        ``event(t, x)``, positive while the arm is within range, with
+        ``terminal = True``.
+    """
+    # Called once per solver step: plain floats, one small matmul.
+    nq = plant.model.nq
+    tip_map = plant.model.tip_deflection(np.eye(nq)).T / (tip_angle or math.inf)
+    reference = trajectory.trajectory._at
+    steps = [0]
+
+    def event(t, x):
+        steps[0] += 1
+        if max_steps is not None and steps[0] > max_steps:
+            raise StepBudgetExceeded(
+                f"more than {max_steps} solver steps by t = {t:.6g} s "
+                f"(largest |state| {np.abs(x).max():.3g})")
+        if tip_angle is None:
+            return 1.0
+        tip1, tip2 = (tip_map @ x[:nq]).tolist()
+        ref = reference(t)
+        error = max(abs(ref[0] - x[0]), abs(ref[1] - x[1])) / math.pi
+        return 1.0 - max(abs(tip1), abs(tip2), error)
+
+    event.terminal = True
+    event.direction = -1.0
+    return event
+
+
 # ----------------------------------------------------------------------
 # The paper's scenario, eqs (25)-(27)
 # ----------------------------------------------------------------------
@@ -531,7 +586,7 @@ class PaperScenario:
 
     def simulate(self, plant_params=None, *, disturbance=None, noise=None,
                  rtol=1e-8, atol=1e-10, method="RK45", step=1e-3,
-                 progress=None, fused=None):
+                 progress=None, fused=None, divergence_angle=DIVERGENCE_TIP_ANGLE):
         """Simulate the scenario with `control.input_output_response`.
 
         Parameters
@@ -552,6 +607,11 @@ class PaperScenario:
             ``t_final`` (fused loops only).
         fused : bool, optional
             See `closed_loop`.
+        divergence_angle : float or None, default `DIVERGENCE_TIP_ANGLE`
+            Stop, and raise, once a tip deflection angle exceeds it [rad] or
+            a joint error exceeds pi: the arm has left the small-deflection
+            model, and an adaptive solver would otherwise follow the blow-up
+            for minutes.  None integrates on regardless.
 
         Returns
         -------
@@ -564,7 +624,8 @@ class PaperScenario:
         TypeError, ValueError
             If a tolerance or ``step`` is not a positive real number.
         RuntimeError
-            If the integration fails (the solver's message is included).
+            If the integration fails (the solver's message is included) or
+            the loop diverges (the time and the criterion are included).
         """
         check_real("rtol", rtol, positive=True)
         check_real("atol", atol, positive=True)
@@ -575,14 +636,24 @@ class PaperScenario:
         T = self.time_points(step)
         x0 = np.zeros(loop.nstates)
         x0[:self.initial_state.size] = self.initial_state
+        solver = dict(rtol=rtol, atol=atol)
+        if divergence_angle is not None:
+            angle = check_real("divergence_angle", divergence_angle, positive=True)
+            solver["events"] = divergence_event(loop.plant if isinstance(
+                loop, FusedClosedLoop) else self.plant(plant_params),
+                self.trajectory, angle)
         try:
             response = ct.input_output_response(
-                loop, T, 0.0, x0, solve_ivp_method=method,
-                solve_ivp_kwargs=dict(rtol=rtol, atol=atol))
+                loop, T, 0.0, x0, solve_ivp_method=method, solve_ivp_kwargs=solver)
         except (RuntimeError, np.linalg.LinAlgError, FloatingPointError) as exc:
             # RuntimeError: the solver gave up; the others: the state left
             # the model's range (a diverging loop), detected in the model.
             raise RuntimeError(f"paper scenario integration failed: {exc}") from exc
+        if response.time[-1] < T[-1]:
+            raise RuntimeError(
+                f"paper scenario integration failed: the loop diverged after "
+                f"t = {response.time[-1]:.4g} s (a tip deflection angle above "
+                f"{divergence_angle:g} rad or a joint error above pi)")
         if progress is not None:
             progress(1.0)
         return response
