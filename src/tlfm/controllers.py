@@ -124,8 +124,33 @@ class BacksteppingLaw:
 
     Raises
     ------
+    TypeError
+        If ``model`` is not a `TLFMModel`.
     ValueError
         If a gain is not symmetric positive definite or has the wrong shape.
+
+    Examples
+    --------
+    At rest with straight links, 0.1 rad short of the target on joint 1:
+    :math:`e_1 = (0.1, 0)`, :math:`e_2 = c_1 e_1` and the commanded joint
+    acceleration :math:`w = e_1 + c_2 e_2 = (0.5, 0)` rad/s², which the
+    nominal arm follows exactly under the law's torque:
+
+    >>> import numpy as np, tlfm
+    >>> law = tlfm.BacksteppingLaw(tlfm.TLFMModel(), c1=(2, 40), c2=(2, 40))
+    >>> x = np.zeros(12)
+    >>> reference = np.r_[0.1, 0.0, 0.0, 0.0, 0.0, 0.0]
+    >>> tau, e1, e2, V = law(x, reference)
+    >>> e1, e2, round(float(V), 12)
+    (array([0.1, 0. ]), array([0.2, 0. ]), 0.025)
+    >>> qdd = law.model.forward_dynamics(x[:6], x[6:], tau)
+    >>> bool(np.allclose(qdd[:2], [0.5, 0.0]))
+    True
+
+    States and references may be batched over leading dimensions:
+
+    >>> law(np.zeros((4, 12)), reference)[0].shape
+    (4, 2)
     """
 
     def __init__(self, model, c1, c2):
@@ -150,7 +175,7 @@ class BacksteppingLaw:
         x : ndarray, shape (..., 2 nq)
             Plant state (measured or estimated).
         reference : ndarray, shape (..., 6)
-            ``(theta_d, dtheta_d, ddtheta_d)``.
+            ``(theta_d, dtheta_d, ddtheta_d)`` [rad, rad/s, rad/s²].
         terms : tuple of ndarray, optional
             ``(N, g)`` of the nominal model at ``x``, when the caller has them.
 
@@ -175,7 +200,9 @@ class BacksteppingLaw:
         Parameters
         ----------
         x : ndarray, shape (..., 2 nq)
+            Plant state (measured or estimated).
         reference : array_like, shape (..., 6)
+            ``(theta_d, dtheta_d, ddtheta_d)`` [rad, rad/s, rad/s²].
         terms : tuple of ndarray
             ``(N, g)`` of the nominal model at ``x``.
 
@@ -229,7 +256,9 @@ def backstepping_controller(params=None, c1=(2, 40), c2=(2, 40), n_modes=2,
         Modes per link of the nominal model (the plant state it reads must
         have the same number).
     mode_shapes : {"clamped-free", "clamped-mass"}, default "clamped-free"
+        Assumed-mode basis of the nominal model, see `TLFMModel`.
     name : str, default "backstepping"
+        System name.
 
     Returns
     -------
@@ -323,8 +352,10 @@ def backstepping_error_polynomial(c1=PAPER_GAINS, c2=PAPER_GAINS):
 
     Returns
     -------
-    kp, kd : ndarray, shape (2, 2)
-        :math:`I + c_2 c_1` [1/s²] and :math:`c_1 + c_2` [1/s].
+    kp : ndarray, shape (2, 2)
+        Stiffness :math:`I + c_2 c_1` [1/s²].
+    kd : ndarray, shape (2, 2)
+        Damping :math:`c_1 + c_2` [1/s].
 
     Raises
     ------
@@ -467,7 +498,28 @@ class JointPDLaw:
         self._nq = 2 + 2 * n_modes
 
     def __call__(self, x, reference, terms=None):
-        """Evaluate the law (``terms`` is not used); see `BacksteppingLaw`."""
+        r"""Evaluate the law at plant states and references (batched).
+
+        Parameters
+        ----------
+        x : ndarray, shape (..., 2 nq)
+            Plant state (measured or estimated).
+        reference : array_like, shape (..., 6)
+            ``(theta_d, dtheta_d, ddtheta_d)`` [rad, rad/s, rad/s²].
+        terms : tuple of ndarray, optional
+            Not used (the law needs no model); accepted for the law
+            protocol of `FusedClosedLoop`.
+
+        Returns
+        -------
+        tau : ndarray, shape (..., 2)
+            Torque [N m].
+        e, de : ndarray, shape (..., 2)
+            :math:`e = \theta_d - \theta` [rad] and :math:`\dot e` [rad/s]
+            (outputs ``e1`` and ``e2``).
+        V : ndarray, shape (...)
+            :math:`\tfrac12(\dot e^\top J \dot e + e^\top K_p e)` [J].
+        """
         e, de = _joint_errors(x, np.asarray(reference, dtype=float), self._nq)
         tau = e @ self.kp + de @ self.kd
         V = 0.5 * (_quadratic(de, self.inertia) + _quadratic(e, self.kp))
@@ -518,7 +570,29 @@ class ComputedTorqueLaw:
         self.kd = check_square_spd("kd", kd, 2)
 
     def __call__(self, x, reference, terms=None):
-        """Evaluate the law; see `BacksteppingLaw`."""
+        r"""Evaluate the law at plant states and references (batched).
+
+        Parameters
+        ----------
+        x : ndarray, shape (..., 2 nq)
+            Plant state (measured or estimated).
+        reference : array_like, shape (..., 6)
+            ``(theta_d, dtheta_d, ddtheta_d)`` [rad, rad/s, rad/s²].
+        terms : tuple of ndarray, optional
+            Not used: the law evaluates its model with straight links,
+            not at ``x``; accepted for the law protocol of
+            `FusedClosedLoop`.
+
+        Returns
+        -------
+        tau : ndarray, shape (..., 2)
+            Torque [N m].
+        e, de : ndarray, shape (..., 2)
+            :math:`e = \theta_d - \theta` [rad] and :math:`\dot e` [rad/s]
+            (outputs ``e1`` and ``e2``).
+        V : ndarray, shape (...)
+            :math:`\tfrac12(\dot e^\top \dot e + e^\top k_p e)` [rad²/s²].
+        """
         reference = np.asarray(reference, dtype=float)
         e, de = _joint_errors(x, reference, self.model.nq)
         accel = reference[..., 4:6] + e @ self.kp + de @ self.kd
@@ -578,7 +652,31 @@ class SlidingModeLaw:
         self.layer = _positive_pair("layer", layer)
 
     def __call__(self, x, reference, terms=None):
-        """Evaluate the law; see `BacksteppingLaw`."""
+        r"""Evaluate the law at plant states and references (batched).
+
+        Parameters
+        ----------
+        x : ndarray, shape (..., 2 nq)
+            Plant state (measured or estimated).
+        reference : array_like, shape (..., 6)
+            ``(theta_d, dtheta_d, ddtheta_d)`` [rad, rad/s, rad/s²].
+        terms : tuple of ndarray, optional
+            Not used: the law evaluates its model with straight links,
+            not at ``x``; accepted for the law protocol of
+            `FusedClosedLoop`.
+
+        Returns
+        -------
+        tau : ndarray, shape (..., 2)
+            Torque [N m].
+        e : ndarray, shape (..., 2)
+            :math:`e = \theta_d - \theta` [rad] (output ``e1``).
+        s : ndarray, shape (..., 2)
+            Sliding variable :math:`s = \dot e + \Lambda e` [rad/s] (output
+            ``e2``).
+        V : ndarray, shape (...)
+            :math:`\tfrac12 s^\top s` [rad²/s²].
+        """
         reference = np.asarray(reference, dtype=float)
         e, de = _joint_errors(x, reference, self.model.nq)
         s = de + self.bandwidth * e
@@ -644,7 +742,29 @@ class LQRTrackingLaw:
         self._gain_T = self.gain.T.copy()
 
     def __call__(self, x, reference, terms=None):
-        """Evaluate the law (``terms`` is not used); see `BacksteppingLaw`."""
+        r"""Evaluate the law at plant states and references (batched).
+
+        Parameters
+        ----------
+        x : ndarray, shape (..., 2 nq)
+            Plant state (measured or estimated).
+        reference : array_like, shape (..., 6)
+            ``(theta_d, dtheta_d, ddtheta_d)`` [rad, rad/s, rad/s²].
+        terms : tuple of ndarray, optional
+            Not used (the law needs no model); accepted for the law
+            protocol of `FusedClosedLoop`.
+
+        Returns
+        -------
+        tau : ndarray, shape (..., 2)
+            Torque [N m].
+        e, de : ndarray, shape (..., 2)
+            :math:`e = \theta_d - \theta` [rad] and :math:`\dot e` [rad/s]
+            (outputs ``e1`` and ``e2``).
+        V : ndarray, shape (...)
+            :math:`(x_d - x)^\top S (x_d - x)`, the cost to go of the linear
+            design.
+        """
         reference = np.asarray(reference, dtype=float)
         nq = self._nq
         error = -x
@@ -690,7 +810,10 @@ def pd_controller(params=None, kp=None, kd=None, theta_final=None, n_modes=2,
     n_modes : int, default 2
         Modes per link of the plant state the controller reads.
     mode_shapes : {"clamped-free", "clamped-mass"}, default "clamped-free"
+        Assumed-mode basis of the model the gain rule evaluates, see
+        `TLFMModel`.
     name : str, default "pd"
+        System name.
 
     Returns
     -------
@@ -758,8 +881,12 @@ def computed_torque_controller(params=None, kp=None, kd=None, n_modes=2,
         matrices); :math:`I + c_2 c_1` and :math:`c_1 + c_2` with the gains of
         eq (27) if None.
     n_modes : int, default 2
+        Modes per link of the nominal model (the plant state it reads must
+        have the same number).
     mode_shapes : {"clamped-free", "clamped-mass"}, default "clamped-free"
+        Assumed-mode basis of the nominal model, see `TLFMModel`.
     name : str, default "computed_torque"
+        System name.
 
     Returns
     -------
@@ -829,8 +956,12 @@ def sliding_mode_controller(params=None, bandwidth=None, torque_bound=0.1,
         Configuration for :math:`M_f`; the paper trajectory's final value if
         None.
     n_modes : int, default 2
+        Modes per link of the nominal model (the plant state it reads must
+        have the same number).
     mode_shapes : {"clamped-free", "clamped-mass"}, default "clamped-free"
+        Assumed-mode basis of the nominal model, see `TLFMModel`.
     name : str, default "sliding_mode"
+        System name.
 
     Returns
     -------
@@ -903,8 +1034,12 @@ def lqr_controller(params=None, Q=None, R=None, theta_final=None, n_modes=2,
         Linearisation configuration; the paper trajectory's final value if
         None.
     n_modes : int, default 2
+        Modes per link of the nominal model (the plant state it reads must
+        have the same number).
     mode_shapes : {"clamped-free", "clamped-mass"}, default "clamped-free"
+        Assumed-mode basis of the nominal model, see `TLFMModel`.
     name : str, default "lqr"
+        System name.
 
     Returns
     -------
