@@ -128,11 +128,16 @@ def comparison_controllers(params=None, n_modes=2, mode_shapes="clamped-free",
     params : TLFMParameters, optional
         Nominal arm; `TLFMParameters.paper` if None.
     n_modes : int, default 2
+        Modes per link of the controllers' nominal model (the plant state
+        they read must have the same number).
     mode_shapes : {"clamped-free", "clamped-mass"}, default "clamped-free"
+        Assumed-mode basis of the nominal model, see `TLFMModel`.
     c1, c2 : array_like, default (2, 40)
         Gains of the backstepping law.  The other controllers' gain rule
         (`tlfm.controllers`) always refers to the gains of eq (27).
     names : sequence of str, default CONTROLLERS
+        The controllers to build, each one of `CONTROLLERS`; each is built
+        with its factory's default gains.
 
     Returns
     -------
@@ -385,9 +390,21 @@ class ComparisonStudy:
     def controller(self, name):
         """The named controller on the nominal arm (cached per process).
 
+        Parameters
+        ----------
+        name : str
+            One of `CONTROLLERS`.
+
         Returns
         -------
         control.NonlinearIOSystem
+            Built by `comparison_controllers` with the scenario's nominal
+            arm, modes and backstepping gains.
+
+        Raises
+        ------
+        ValueError
+            If ``name`` is not one of `CONTROLLERS`.
         """
         check_choice("controller", name, CONTROLLERS)
         s = self.scenario
@@ -397,9 +414,22 @@ class ComparisonStudy:
     def disturbance(self, kind):
         """The disturbance block of a nominal-arm run (None for ``"none"``).
 
+        Parameters
+        ----------
+        kind : {"none", "step", "sinusoid"}
+            One of `STUDY_DISTURBANCES`.
+
         Returns
         -------
         control.NonlinearIOSystem or None
+            A `disturbance` block of ``disturbance_amplitude`` [N m] on both
+            joints from ``disturbance_start`` on (the sinusoid at
+            ``sinusoid_frequency``); None for ``"none"``.
+
+        Raises
+        ------
+        ValueError
+            If ``kind`` is not one of `STUDY_DISTURBANCES`.
         """
         check_choice("disturbance", kind, STUDY_DISTURBANCES)
         if kind == "none":
@@ -433,7 +463,7 @@ class ComparisonStudy:
         ------
         RuntimeError
             If the integration fails (the solver's message is included), e.g.
-        because it needs more than ``max_steps`` steps.
+            because it needs more than ``max_steps`` steps.
         """
         s = self.scenario
         plant = s.plant(plant_params)
@@ -463,10 +493,12 @@ class ComparisonStudy:
         n : int
             Number of perturbed arms (each run with every controller).
         seed : int, default 0
+            Seed of the perturbed arms (`perturbed_arms`).
 
         Returns
         -------
         list of dict
+            Samples for `__call__`: the nominal ones, then the perturbed.
         """
         return self.nominal_samples() + self.perturbed_samples(n, seed)
 
@@ -487,14 +519,24 @@ class ComparisonStudy:
         Parameters
         ----------
         n : int
+            Number of perturbed arms.
         seed : int, default 0
+            Seed of the arms; the same seed gives the same arms.
         ranges : mapping, default PERTURBATION_RANGES
+            ``{field: r}``: relative half-widths of the uniform draws around
+            the scenario's nominal arm, see `perturbed_arms`.
 
         Returns
         -------
         list of dict
             ``{"controller", "disturbance": "none", "arm": k, <fields>}``
-            with the drawn values of the perturbed fields.
+            with the drawn values of the perturbed fields, arm by arm.
+
+        Raises
+        ------
+        ValueError
+            If ``n`` or ``seed`` is negative, a field is unknown or a range
+            is outside ``[0, 1)``.
         """
         out = []
         for k, arm in enumerate(perturbed_arms(n, seed, self.scenario.params, ranges)):
@@ -504,7 +546,20 @@ class ComparisonStudy:
         return out
 
     def plant_params(self, sample):
-        """The true arm of a sample (`dataclasses.replace` of the nominal)."""
+        """The true arm of a sample (`dataclasses.replace` of the nominal).
+
+        Parameters
+        ----------
+        sample : mapping
+            As made by `samples`; its entries named after fields of
+            `TLFMParameters` replace the nominal values, the others
+            (``controller``, ``disturbance``, ``arm``) are ignored.
+
+        Returns
+        -------
+        TLFMParameters
+            The scenario's nominal arm with the sample's values.
+        """
         changes = {k: v for k, v in sample.items() if k in _FIELDS}
         return dataclasses.replace(self.scenario.params, **changes)
 
@@ -548,16 +603,19 @@ class ComparisonStudy:
 class ComparisonResult:
     """The outcome of `run_comparison`.
 
-    Attributes
+    Parameters
     ----------
     study : ComparisonStudy
+        The settings the study ran with.
     runs : MonteCarloResult
-        Every sample of the study with its metrics (or failure).
+        Every sample of the study (`ComparisonStudy.samples`) with its
+        metrics (or failure).
     seed : int
+        Seed of the perturbed arms.
     elapsed : float
         Wall time [s].
     workers : str
-        Where it ran.
+        Where it ran (for the report), e.g. ``"2 worker processes"``.
 
     Examples
     --------
@@ -579,13 +637,34 @@ class ComparisonResult:
         return list(zip(self.runs.samples, self.runs.values, self.runs.errors))
 
     def responses(self, disturbance="none"):
-        """Nominal-arm responses by controller (those that completed)."""
+        """Nominal-arm responses by controller (failed runs left out).
+
+        Parameters
+        ----------
+        disturbance : {"none", "step", "sinusoid"}, default "none"
+            One of `STUDY_DISTURBANCES`.
+
+        Returns
+        -------
+        dict
+            ``{controller: control.TimeResponseData}`` in the order of the
+            study's controllers; a diverged run's response ends where the
+            run was stopped.  Empty if no such run was made.
+        """
         return {s["controller"]: v["response"] for s, v, e in self._rows()
                 if s["arm"] == "nominal" and s["disturbance"] == disturbance
                 and e is None and "response" in v}
 
     def nominal_table(self):
-        """Rows ``{"disturbance", "controller", "status", metrics...}``."""
+        """Rows ``{"disturbance", "controller", "status", metrics...}``.
+
+        Returns
+        -------
+        list of dict
+            One row per nominal-arm run, in sample order, with ``status``
+            ``"completed"``, ``"diverged"`` (metrics inf) or ``"failed"``
+            (then ``error`` instead of the metrics of `METRICS`).
+        """
         rows = []
         for s, v, e in self._rows():
             if s["arm"] != "nominal":
@@ -601,6 +680,13 @@ class ComparisonResult:
     def perturbed_metric(self, controller, metric):
         """A metric over the perturbed arms for one controller.
 
+        Parameters
+        ----------
+        controller : str
+            One of the study's controllers.
+        metric : str
+            A key of `METRICS`.
+
         Returns
         -------
         ndarray
@@ -612,7 +698,17 @@ class ComparisonResult:
                          and e is None], dtype=float)
 
     def robustness_table(self):
-        """Per controller: arms, diverged, failed, median and 90th percentile."""
+        """Per controller: arms, diverged, failed, median and 90th percentile.
+
+        Returns
+        -------
+        list of dict
+            One row per controller that ran on perturbed arms:
+            ``controller``, ``arms`` (runs), ``diverged``, ``failed``, and for
+            each metric ``m`` of `METRICS` ``m_median`` and ``m_p90``, the
+            nearest-rank percentiles over the runs that did not fail (inf
+            once diverged runs reach that rank, NaN if every run failed).
+        """
         rows = []
         for c in self.study.controllers:
             mine = [(v, e) for s, v, e in self._rows()
@@ -631,14 +727,29 @@ class ComparisonResult:
         return rows
 
     def failures(self):
-        """The samples that failed, with their parameters and errors."""
+        """The samples that failed, with their parameters and errors.
+
+        Returns
+        -------
+        list of SampleFailure
+            `MonteCarloResult.failures` of ``runs``.
+        """
         return self.runs.failures
 
     def winners(self):
         """Best controller per metric: ``{(case, metric): controller}``.
 
         Cases are the nominal disturbances and ``"perturbed (median)"``;
-        lower is better for every metric (a tie goes to the first listed).
+        lower is better for every metric.  A nominal case compares the runs
+        that completed; the perturbed case the finite medians, a tie going
+        to the controller with fewer diverged runs.  Any remaining tie goes
+        to the first listed.
+
+        Returns
+        -------
+        dict
+            ``{(case, metric): controller}``; a case and metric without a
+            comparable run is left out.
         """
         out = {}
         for d in STUDY_DISTURBANCES:
@@ -656,7 +767,13 @@ class ComparisonResult:
         return out
 
     def text(self):
-        """The report: settings, tables and winners, as plain text."""
+        """The report: settings, tables and winners, as plain text.
+
+        Returns
+        -------
+        str
+            What ``tlfm compare`` prints, ending with a newline.
+        """
         st = self.study
         lines = [
             "tlfm compare: the paper scenario (eqs 25-27, Table 2, "
@@ -712,6 +829,7 @@ class ComparisonResult:
         out : str or os.PathLike
             Directory (created if needed).
         fmt : {"png", "pdf", "svg"}, default "png"
+            Format of the figures.
 
         Returns
         -------
@@ -828,6 +946,9 @@ def run_comparison(samples=50, seed=0, workers=None, executor=None, out=None,
         Processes of the default pool (see `monte_carlo`); ignored with an
         ``executor``.
     executor : concurrent.futures.Executor or dask.distributed.Client, optional
+        Where the samples run (see `monte_carlo`), used and left open;
+        None: a local process pool of ``workers`` processes (this process
+        with ``workers=1``).
     out : str or os.PathLike, optional
         If given, `ComparisonResult.write` there.
     study : ComparisonStudy, optional
@@ -835,6 +956,7 @@ def run_comparison(samples=50, seed=0, workers=None, executor=None, out=None,
     progress : callable, optional
         ``progress(done, total)`` (e.g. a `ProgressBar`).
     fmt : {"png", "pdf", "svg"}, default "png"
+        Format of the figures written to ``out``.
 
     Returns
     -------

@@ -43,7 +43,7 @@ __all__ = ["monte_carlo", "MonteCarloResult", "SampleFailure"]
 class SampleFailure:
     """A sample whose evaluation failed.
 
-    Attributes
+    Parameters
     ----------
     index : int
         Position of the sample in the study.
@@ -89,14 +89,18 @@ def _is_scalar(value):
 class MonteCarloResult:
     """Samples and results of a `monte_carlo` study, in sample order.
 
-    Attributes
+    Made by `monte_carlo`; the three are kept as lists under the same
+    names, one entry per sample.
+
+    Parameters
     ----------
-    samples : list
+    samples : iterable
         The samples, as given.
-    values : list
+    values : iterable
         ``build(sample)`` for each sample; None where it failed.
-    errors : list of (str or None)
-        The error of each failed sample; None where it succeeded.
+    errors : iterable of (str or None)
+        The error of each failed sample (``"ExceptionType: message"``);
+        None where it succeeded.
 
     Examples
     --------
@@ -199,6 +203,7 @@ class MonteCarloResult:
         Parameters
         ----------
         path : str or os.PathLike, optional
+            File to write (replaced atomically); None only returns the text.
 
         Returns
         -------

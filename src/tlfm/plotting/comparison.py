@@ -33,18 +33,38 @@ def plot_comparison_overlay(responses, title=None):
         runs (outputs ``theta[i]``, ``theta_d[i]``, ``tau[i]``,
         ``y_tip[i]``).
     title : str, optional
+        Figure title; none if None or empty.
 
     Returns
     -------
     matplotlib.figure.Figure
-        3 x 2 axes: rows |joint error| (log scale, floored at 1e-9 rad, the
-        solver's noise), torque, tip deflection angle; columns joint / link
-        1 and 2.
+        3 x 2 axes: rows absolute joint error (log scale, floored at 1e-9
+        rad, the solver's noise), torque, tip deflection angle; columns
+        joint / link 1 and 2.
 
     Raises
     ------
     ValueError
         If ``responses`` is empty or a response lacks a signal.
+
+    Examples
+    --------
+    The first 0.5 s of the paper scenario under backstepping and joint PD
+    (LSODA: the PD loop is stiff):
+
+    >>> import control as ct, tlfm
+    >>> from tlfm.plotting import plot_comparison_overlay
+    >>> s = tlfm.paper_scenario(t_final=0.5)
+    >>> T, x0 = s.time_points(0.01), s.initial_state
+    >>> runs = {}
+    >>> for name, controller in tlfm.comparison_controllers(
+    ...         names=("backstepping", "pd")).items():
+    ...     loop = tlfm.closed_loop(s.plant(), controller, s.trajectory)
+    ...     runs[name] = ct.input_output_response(loop, T, 0, x0,
+    ...                                           solve_ivp_method="LSODA")
+    >>> fig = plot_comparison_overlay(runs, title="First 0.5 s")
+    >>> len(fig.axes), fig.axes[0].get_legend_handles_labels()[1]
+    (6, ['backstepping', 'joint PD'])
     """
     import matplotlib.pyplot as plt
 
@@ -77,24 +97,48 @@ def plot_comparison_overlay(responses, title=None):
 
 
 def plot_robustness_boxplots(result, metrics=None):
-    """Box plots of the perturbed-arm metrics, one panel per metric.
+    r"""Box plots of the perturbed-arm metrics, one panel per metric.
 
     Parameters
     ----------
     result : tlfm.comparison.ComparisonResult
+        A study with perturbed arms (`run_comparison` with ``samples > 0``).
     metrics : sequence of str, optional
         Metrics of `tlfm.comparison.METRICS` (all if None).
 
     Returns
     -------
     matplotlib.figure.Figure
-        Log-scale boxes over the arms whose run completed; the number of
-        diverged runs of each controller is written under its box.
+        Log-scale boxes over the arms whose run completed (positive values
+        only); the number of diverged runs of each controller is written
+        under its box.
 
     Raises
     ------
     ValueError
         If the result has no perturbed arms.
+
+    Examples
+    --------
+    A result of three perturbed arms with made-up metrics (a study's runs
+    take seconds each), backstepping diverging on the first arm:
+
+    >>> import tlfm
+    >>> from tlfm.comparison import METRICS
+    >>> from tlfm.plotting import plot_robustness_boxplots
+    >>> study = tlfm.ComparisonStudy(controllers=("backstepping", "pd"))
+    >>> samples = study.perturbed_samples(3, seed=0)   # 3 arms x 2 controllers
+    >>> values = [{"status": "completed", **dict.fromkeys(METRICS, 1.0 + k)}
+    ...           for k in range(len(samples))]
+    >>> values[0] = {"status": "diverged", **dict.fromkeys(METRICS, float("inf"))}
+    >>> runs = tlfm.MonteCarloResult(samples, values, [None] * len(samples))
+    >>> result = tlfm.ComparisonResult(study, runs, seed=0, elapsed=0.0,
+    ...                                workers="this process")
+    >>> fig = plot_robustness_boxplots(result, metrics=["iae", "max_torque"])
+    >>> [ax.get_title() for ax in fig.axes]
+    ['iae [rad s]', 'max_torque [N m]']
+    >>> [label.get_text() for label in fig.axes[0].get_xticklabels()]
+    ['backstepping\n(1 div.)', 'joint PD\n(0 div.)']
     """
     import matplotlib.pyplot as plt
     from ..comparison import METRICS
@@ -146,15 +190,31 @@ def plot_robustness_sweep(values, sweeps, metric, unit=""):
     metric : str
         Axis label.
     unit : str, optional
+        Unit of the metric, shown in brackets on the axis.
 
     Returns
     -------
     matplotlib.figure.Figure
+        One panel per parameter, the metric on a log scale against the
+        error in percent.
 
     Raises
     ------
     ValueError
         If a sweep's length differs from its grid.
+
+    Examples
+    --------
+    A payload sweep with made-up values, backstepping diverging at +30 %:
+
+    >>> import numpy as np
+    >>> from tlfm.plotting import plot_robustness_sweep
+    >>> errors = {"payload Mp": np.array([-0.3, 0.0, 0.3])}
+    >>> sweeps = {"payload Mp": {"backstepping": [2e-4, 1e-6, np.inf],
+    ...                          "pd": [3e-3, 2e-3, 4e-3]}}
+    >>> fig = plot_robustness_sweep(errors, sweeps, "max error after 2 s", "rad")
+    >>> fig.axes[0].get_xlabel(), fig.axes[0].get_ylabel()
+    ('payload Mp error [%]', 'max error after 2 s [rad]')
     """
     import matplotlib.pyplot as plt
 
