@@ -47,18 +47,12 @@ EXCLUDED_CHECKS = {"ES01", "SA01", "SS05", "RT03", "EX01"}
 
 #: Docstrings in modules this documentation does not own, with the checks
 #: they fail today (owner in the comment).  Keep exact: see the module doc.
-KNOWN_FAILURES = {
-    # controllers.py: ``name`` of the factory, ``x`` and ``reference``
-    # undescribed.
-    "tlfm.backstepping_controller": {"PR07"},
-    "tlfm.BacksteppingLaw.commanded_accelerations": {"PR07"},
-}
+#: Empty: every public docstring passes.
+KNOWN_FAILURES = {}
 
 #: Functions and classes of the reference without an Examples section yet,
-#: owned elsewhere.
-KNOWN_WITHOUT_EXAMPLES = {
-    "tlfm.BacksteppingLaw": {"EX01"},                      # controllers.py
-}
+#: owned elsewhere.  Empty: every one has examples.
+KNOWN_WITHOUT_EXAMPLES = {}
 
 
 # ----------------------------------------------------------------------
