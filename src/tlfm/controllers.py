@@ -96,10 +96,11 @@ def _error_map(c1, c2):
 
     e1 = theta_d - theta, e2 = dtheta_d + c1 e1 - dtheta and the commanded
     joint acceleration w = du + e1 + c2 e2 with du = ddtheta_d + c1 (dtheta_d
-    - dtheta) are all linear in the reference and the joint state.
+    - dtheta) are all linear in the reference and the joint state; w's
+    coefficients are the error polynomial's stiffness P and damping S.
     """
     I, Z = np.eye(2), np.zeros((2, 2))
-    P, S = I + c2 @ c1, c1 + c2
+    P, S = backstepping_error_polynomial(c1, c2)
     return np.block([[I, Z, Z, -I, Z],
                      [c1, I, Z, -c1, -I],
                      [P, S, I, -P, -S]])
