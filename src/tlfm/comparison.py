@@ -273,6 +273,32 @@ def _controller(name, params, n_modes, mode_shapes, c1, c2):
                                   np.array(c2), names=(name,))[name]
 
 
+# Solvers that use a Jacobian for their Newton iterations.
+_IMPLICIT = ("LSODA", "BDF", "Radau")
+
+
+def _rest_jacobian(loop, u, params, eps=1e-7):
+    """The loop's Jacobian at rest on the final configuration.
+
+    Central differences of the fused right-hand side at the reference's end
+    (a time long after its transients).  Implicit solvers need the Jacobian
+    only for their Newton iterations, not for accuracy (the error control
+    uses the right-hand side itself); this constant one spares them the
+    finite-difference Jacobians they would otherwise form again and again,
+    about a third of a run's right-hand-side evaluations.
+    """
+    t_rest = 1e6
+    theta = loop.trajectory.trajectory.final_value()
+    x = np.zeros(loop.nstates)
+    x[:2] = theta
+    columns = []
+    for e in np.eye(loop.nstates):
+        step = eps * e
+        columns.append((loop._update(t_rest, x + step, u, params)
+                        - loop._update(t_rest, x - step, u, params)) / (2 * eps))
+    return np.column_stack(columns)
+
+
 def _response(loop, T, x0, solver):
     """`control.input_output_response` of a loop without external inputs.
 
@@ -289,6 +315,9 @@ def _response(loop, T, x0, solver):
             solve_ivp_kwargs=dict(solver, events=events))
     u, params = np.zeros(loop.ninputs), loop.params
     update, output = loop._update, loop._output
+    if solver.get("method") in _IMPLICIT and "jac" not in solver:
+        jacobian = _rest_jacobian(loop, u, params)
+        solver = dict(solver, jac=lambda t, x: jacobian)
     solution = solve_ivp(lambda t, x: update(t, x, u, params), (T[0], T[-1]), x0,
                          t_eval=T, **solver)
     if not solution.success:
