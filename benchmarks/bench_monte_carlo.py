@@ -1,7 +1,7 @@
 """Speed of the Monte Carlo study: perturbed arms x 10 s of the paper
 scenario with backstepping (rtol 1e-6), on one worker process and on two.
 
-Run:  python benchmarks/bench_monte_carlo.py [--arms 200] [--repeat 3]
+Run:  python benchmarks/bench_monte_carlo.py [--arms 200] [--repeat 3] [--atol A]
 
 Two sets of arms:
 
@@ -44,8 +44,12 @@ def main():
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--sets", nargs="+", default=list(SETS), choices=list(SETS))
+    parser.add_argument("--atol", type=float, default=None,
+                        help="absolute tolerance (default: the study's, 1e-7; "
+                        "solve_ivp's own default is 1e-6)")
     args = parser.parse_args()
-    study = ComparisonStudy(controllers=("backstepping",), rtol=1e-6)
+    extra = {} if args.atol is None else {"atol": args.atol}
+    study = ComparisonStudy(controllers=("backstepping",), rtol=1e-6, **extra)
     print(f"{args.arms} arms x {study.scenario.t_final:g} s, backstepping, "
           f"{study.method} rtol {study.rtol:g} atol {study.atol:g}, "
           f"output every {study.step:g} s; best and median of {args.repeat}")
