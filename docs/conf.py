@@ -40,6 +40,7 @@ extensions = [
     "api_reference",
     "tlfm_tables",
     "reproduction",
+    "computed_pages",
 ]
 templates_path = ["_templates"]
 # sphinx-gallery's timing pages load their table styling from a CDN: leave them

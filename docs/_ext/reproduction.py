@@ -10,6 +10,8 @@ so that no number on the page is typed in.
 import json
 from pathlib import Path
 
+from page_data import rst_escape
+
 __all__ = ["generate", "claims_rst", "numbers_rst", "setup"]
 
 
@@ -42,18 +44,11 @@ def claims_rst(results):
              "     - holds"]
     for run, metrics in results.items():
         for claim in metrics["claims"]:
-            lines += [f"   * - ``{run}``", f"     - {_escape(claim['claim'])}",
+            lines += [f"   * - ``{run}``", f"     - {rst_escape(claim['claim'])}",
                       f"     - {_cell(claim['paper'])}",
                       f"     - {_cell(claim['measured'])}",
                       f"     - {'yes' if claim['holds'] else '**no**'}"]
     return "\n".join(lines) + "\n"
-
-
-def _escape(text):
-    # Explanations are plain text: keep rst from reading |x| or *x* as markup.
-    for char in "\\|*`_":
-        text = text.replace(char, "\\" + char)
-    return text
 
 
 def numbers_rst(results):
@@ -82,12 +77,12 @@ def numbers_rst(results):
     lines = [f".. |{name}| replace:: {value:.3g}" for name, value in values.items()]
     lines.append(f".. |robust_parameter| replace:: ``{robust['parameter']}``")
     lines.append(f".. |robust_explanation| replace:: "
-                 f"{_escape(t2['claims'][5]['explanation'])}")
+                 f"{rst_escape(t2['claims'][5]['explanation'])}")
     explanations = {f"why_{k}": c["explanation"] for k, c in
                     zip(("tracking", "error1", "error2", "modes", "torque"), t2["claims"])}
-    lines += [f".. |{k}| replace:: {_escape(v)}" for k, v in explanations.items()]
+    lines += [f".. |{k}| replace:: {rst_escape(v)}" for k, v in explanations.items()]
     lines.append(f".. |why_torque_nodamping| replace:: "
-                 f"{_escape(nd['claims'][4]['explanation'])}")
+                 f"{rst_escape(nd['claims'][4]['explanation'])}")
     return "\n".join(lines) + "\n"
 
 
