@@ -1,21 +1,36 @@
 """Reading order of the example gallery.
 
 sphinx-gallery sorts the examples of a gallery with a key it builds from the
-examples' folder (``within_subsection_order``).  The gallery reads best from
-the open-loop arm to the closed loop and its perturbations, so the examples
-named in `READING_ORDER` come first, in that order; any other example follows,
-by file name, so that a new example appears without an edit here.
+examples' folder (``within_subsection_order``).  The gallery follows the
+site: the open-loop arm (the model), the paper's closed loop and its
+perturbations (the controller, the reproduction), the linear analysis, the
+estimation and output feedback, and the comparison of controllers.  The
+examples named in `READING_ORDER` come first, in that order; any other
+example follows, by file name, so that a new example appears without an edit
+here.
 """
 
 __all__ = ["ExampleOrder", "READING_ORDER"]
 
 READING_ORDER = (
+    # The model.
     "plot_open_loop_pulse.py",
     "plot_energy_conservation.py",
+    # The controller and the paper's scenario.
     "plot_paper_tracking.py",
+    "plot_claims_table.py",
     "plot_interconnect_by_hand.py",
     "plot_disturbance_rejection.py",
     "plot_measurement_noise.py",
+    # Analysis.
+    "plot_mode_shapes.py",
+    "plot_collocated_vs_tip.py",
+    # Estimation.
+    "plot_kalman_modes.py",
+    "plot_output_feedback.py",
+    # Comparison.
+    "plot_controller_comparison.py",
+    "plot_robustness.py",
 )
 
 
