@@ -40,6 +40,7 @@ extensions = [
     "api_reference",
     "tlfm_tables",
     "reproduction",
+    "computed_pages",
 ]
 templates_path = ["_templates"]
 # sphinx-gallery's timing pages load their table styling from a CDN: leave them
@@ -121,7 +122,7 @@ html_css_files = ["tlfm.css"]
 html_theme_options = {
     "show_toc_level": 2,
     "navigation_with_keys": False,
-    "header_links_before_dropdown": 6,
+    "header_links_before_dropdown": 9,
     "secondary_sidebar_items": ["page-toc", "sourcelink"],
     "footer_start": ["copyright"],
     "footer_end": ["sphinx-version"],
