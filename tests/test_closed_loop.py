@@ -34,6 +34,19 @@ def test_fused_equals_interconnect_with_disturbance_or_noise(blocks):
     np.testing.assert_allclose(a.outputs, b.outputs, rtol=1e-6, atol=1e-9)
 
 
+def test_rest_to_rest_move_is_fused_and_equals_interconnect():
+    scenario = tlfm.paper_scenario(t_final=0.3)
+    plant, ctrl = scenario.plant(), scenario.controller()
+    move = tlfm.rest_to_rest_trajectory([0.0, 0.0], [0.3, -0.2], duration=0.2)
+    fused = tlfm.closed_loop(plant, ctrl, move)
+    assert isinstance(fused, tlfm.FusedClosedLoop)
+    inter = tlfm.closed_loop(plant, ctrl, move, fused=False)
+    T = scenario.time_points(3e-3)
+    a = ct.input_output_response(fused, T, 0, scenario.initial_state, **KW)
+    b = ct.input_output_response(inter, T, 0, scenario.initial_state, **KW)
+    np.testing.assert_allclose(a.outputs, b.outputs, rtol=1e-6, atol=1e-9)
+
+
 def test_true_plant_different_from_the_nominal_model():
     scenario = tlfm.paper_scenario(t_final=0.3)
     true = scenario.params.replace(Mp=0.16, EI2=1.05 * scenario.params.EI2)

@@ -30,10 +30,18 @@ def test_paper_trajectory_is_equation_25():
     assert traj.evaluate(0.0)[1, 0] == pytest.approx(7 / 4 - 14 / 19)
 
 
-def test_scalar_fast_path_matches_evaluate():
-    traj = tlfm.paper_trajectory().trajectory
-    for t in (0.0, 0.37, 4.2):
-        np.testing.assert_allclose(traj._at(t), traj.evaluate(t).reshape(6), rtol=1e-14)
+@pytest.mark.parametrize("block", [
+    tlfm.paper_trajectory(),
+    tlfm.rest_to_rest_trajectory([0.1, -0.2], [1.0, 0.5], duration=2.0, t0=0.5),
+    tlfm.custom_trajectory(lambda t: [np.sin(t), t], lambda t: [np.cos(t), 1.0],
+                           lambda t: [-np.sin(t), 0.0], final=[0, 0]),
+])
+def test_scalar_fast_path_matches_evaluate(block):
+    traj = block.trajectory
+    # Before, at and after the ends of a rest-to-rest move, and inside it.
+    for t in (0.0, 0.37, 0.5, 1.2, 2.5, 4.2):
+        np.testing.assert_allclose(traj._at(t), traj.evaluate(t).reshape(6),
+                                   rtol=1e-13, atol=1e-15)
 
 
 def test_block_is_static_and_named():

@@ -93,6 +93,11 @@ class Trajectory:
         """
         raise NotImplementedError
 
+    def _at(self, t):
+        # One time, as an array of the 6 reference values: what solvers and
+        # the fused loops call at every step.  Subclasses may do it faster.
+        return self.evaluate(t).reshape(6)
+
 
 class ExponentialTrajectory(Trajectory):
     r"""Sum of exponentials per joint, with exact derivatives.
@@ -201,6 +206,21 @@ class QuinticTrajectory(Trajectory):
         start = self.start.reshape(span.shape)
         return np.stack([start + span * shape, span * dshape, span * ddshape])
 
+    def _at(self, t):
+        # Scalar Horner form of evaluate, for solvers (a few times faster).
+        T = self.duration
+        s = (t - self.t0) / T
+        if s <= 0.0 or s >= 1.0:
+            shape = 0.0 if s <= 0.0 else 1.0
+            rate = curvature = 0.0
+        else:
+            shape = s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
+            rate = s * s * (30.0 + s * (-60.0 + 30.0 * s)) / T
+            curvature = s * (60.0 + s * (-180.0 + 120.0 * s)) / (T * T)
+        span = self.stop - self.start
+        return np.concatenate((self.start + span * shape, span * rate,
+                               span * curvature))
+
     def final_value(self):
         return self.stop.copy()
 
@@ -251,9 +271,6 @@ class CallableTrajectory(Trajectory):
                 out[k, :, j] = value
         return out.reshape((3, 2) + t.shape)
 
-    def _at(self, t):
-        return self.evaluate(t).reshape(6)
-
     def final_value(self):
         if self._final is not None:
             return self._final.copy()
@@ -286,12 +303,10 @@ def trajectory_system(trajectory, name="trajectory"):
     """
     if not isinstance(trajectory, Trajectory):
         raise TypeError(f"trajectory must be a Trajectory, got {trajectory!r}")
-    if hasattr(trajectory, "_at"):
-        def output(t, x, u, params):
-            return np.asarray(trajectory._at(t))
-    else:
-        def output(t, x, u, params):
-            return trajectory.evaluate(t).reshape(6)
+
+    def output(t, x, u, params):
+        return np.asarray(trajectory._at(t))
+
     sys = NonlinearIOSystem(None, output, inputs=0, outputs=list(_OUTPUTS),
                             name=name)
     sys.trajectory = trajectory
