@@ -236,6 +236,8 @@ def test_bad_gains_are_rejected_by_name():
         comparison_controllers(names=("pid",))
     with pytest.raises(ValueError, match="t_final must be >= 3"):
         ComparisonStudy(scenario=tlfm.paper_scenario(t_final=2.0))
+    with pytest.raises(ValueError, match="method must be one of .*'LSODA'.*; got 'Euler'"):
+        ComparisonStudy(method="Euler")
 
 
 def test_study_report_and_files(tmp_path):

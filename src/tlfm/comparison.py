@@ -37,10 +37,10 @@ from types import MappingProxyType
 
 import control as ct
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from . import controllers as _controllers
 from ._files import save_figure
+from ._integrate import SOLVERS, solve_with_stop
 from ._validation import check_choice, check_positive_int, check_real
 from .metrics import (control_energy, iae, ise, max_abs_after, rms_after,
                       settling_time, signal)
@@ -302,10 +302,11 @@ def _rest_jacobian(loop, u, params, eps=1e-7):
 def _response(loop, T, x0, solver):
     """`control.input_output_response` of a loop without external inputs.
 
-    For a `FusedClosedLoop` the solver calls the loop's own right-hand side
-    directly: python-control's wrapper interpolates the (zero) input at
-    every call, a quarter of the cost of these runs.  The response is the
-    same `control.TimeResponseData`.
+    For a `FusedClosedLoop` the solver steps the loop's own right-hand side
+    directly (`solve_with_stop`): python-control's wrapper interpolates the
+    (zero) input at every call, a quarter of the cost of these runs, and
+    `solve_ivp`'s general event handling costs a fifth.  The response is
+    the same `control.TimeResponseData`.
     """
     if not isinstance(loop, FusedClosedLoop):
         events = solver.pop("events")
@@ -318,15 +319,13 @@ def _response(loop, T, x0, solver):
     if solver.get("method") in _IMPLICIT and "jac" not in solver:
         jacobian = _rest_jacobian(loop, u, params)
         solver = dict(solver, jac=lambda t, x: jacobian)
-    solution = solve_ivp(lambda t, x: update(t, x, u, params), (T[0], T[-1]), x0,
-                         t_eval=T, **solver)
-    if not solution.success:
-        raise RuntimeError(f"solve_ivp failed: {solution.message}")
-    states = solution.y
+    times, states = solve_with_stop(lambda t, x: update(t, x, u, params), T, x0,
+                                    solver.pop("method"), solver.pop("events"),
+                                    **solver)
     outputs = np.array([output(t, states[:, k], u, params)
-                        for k, t in enumerate(solution.t)]).T
+                        for k, t in enumerate(times)]).T
     return ct.TimeResponseData(
-        solution.t, outputs, states, np.zeros((loop.ninputs, solution.t.size)),
+        times, outputs, states, np.zeros((loop.ninputs, times.size)),
         output_labels=loop.output_labels, state_labels=loop.state_labels,
         input_labels=loop.input_labels, sysname=loop.name, issiso=False,
         title=f"Input/output response for {loop.name}")
@@ -344,8 +343,9 @@ class ComparisonStudy:
     rtol, atol : float, default 1e-6, 1e-7
         Solver tolerances; ``atol`` is 0.1 um on the modal coordinates
         (tip deflections are millimetres), 0.1 urad on the angles.
-    method : str, default "LSODA"
-        `scipy.integrate.solve_ivp` method.  The arm is stiff (joint
+    method : {"LSODA", "RK45", "RK23", "DOP853", "Radau", "BDF"}, default "LSODA"
+        The `scipy.integrate` solver, named as for `scipy.integrate.solve_ivp`.
+        The arm is stiff (joint
         friction on the hub inertia gives a real pole near -1e4 1/s that
         only backstepping cancels), which LSODA detects and handles.
     step : float, default 0.01
@@ -392,6 +392,7 @@ class ComparisonStudy:
         if not isinstance(scenario, PaperScenario):
             raise TypeError(f"scenario must be a PaperScenario, got {scenario!r}")
         object.__setattr__(self, "scenario", scenario)
+        check_choice("method", self.method, tuple(SOLVERS))
         for name in ("rtol", "atol", "step"):
             object.__setattr__(self, name, check_real(name, getattr(self, name),
                                                       positive=True))
@@ -509,7 +510,7 @@ class ComparisonStudy:
         except (RuntimeError, FloatingPointError, np.linalg.LinAlgError) as exc:
             raise RuntimeError(f"{controller} run failed to integrate: "
                                f"{type(exc).__name__}: {exc}") from exc
-        # solve_ivp stops early only at the terminal event (failures raise).
+        # The solver stops early only at the terminal event (failures raise).
         diverged = response.time[-1] < T[-1]
         return response, bool(diverged)
 

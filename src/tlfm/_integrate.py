@@ -1,0 +1,97 @@
+"""Initial-value integration with one terminal event, lean.
+
+`solve_with_stop` steps a `scipy.integrate` solver itself and gives what
+``solve_ivp(fun, (T[0], T[-1]), x0, method, t_eval=T, events=event)`` gives
+for one terminal event: the same steps, outputs and event location (the
+test suite checks they are identical).  `solve_ivp`'s general event
+machinery (event lists, directions, several roots per step) costs about a
+fifth of a run of the comparison study, whose thousands of steps per run
+each evaluate one cheap event.
+"""
+
+import numpy as np
+from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
+from scipy.optimize import brentq
+
+__all__ = ["SOLVERS", "solve_with_stop"]
+
+#: The `scipy.integrate` solvers by the names `solve_ivp` gives them.
+SOLVERS = {cls.__name__: cls for cls in (RK23, RK45, DOP853, Radau, BDF, LSODA)}
+
+# solve_ivp's tolerance for an event's root.
+_ROOT_TOL = 4 * np.finfo(float).eps
+
+
+def _crossed(g_old, g_new, direction):
+    # One event's sign change in its direction (solve_ivp's rule: touching
+    # zero counts).
+    up = g_old <= 0 <= g_new
+    down = g_old >= 0 >= g_new
+    if direction > 0:
+        return up
+    if direction < 0:
+        return down
+    return up or down
+
+
+def solve_with_stop(fun, T, x0, method, event, **options):
+    """Integrate ``x' = fun(t, x)`` to the times ``T``, stopping at ``event``.
+
+    Parameters
+    ----------
+    fun : callable
+        ``fun(t, x) -> ndarray``.
+    T : ndarray, shape (K,)
+        Increasing output times; the integration runs from ``T[0]`` to
+        ``T[-1]``.
+    x0 : ndarray, shape (n,)
+        State at ``T[0]``.
+    method : str
+        A key of `SOLVERS`.
+    event : callable
+        ``event(t, x) -> float``, terminal, with an optional ``direction``
+        attribute as for `scipy.integrate.solve_ivp`: the integration stops
+        where it crosses zero in that direction.
+    **options
+        Passed to the solver (``rtol``, ``atol``, ``jac``, ...).
+
+    Returns
+    -------
+    t : ndarray, shape (k,)
+        The output times reached: all of ``T``, or those up to the event.
+    x : ndarray, shape (n, k)
+        The states at ``t``.
+
+    Raises
+    ------
+    RuntimeError
+        If the solver fails (its message is included).
+    """
+    solver = SOLVERS[method](fun, T[0], x0, T[-1], **options)
+    direction = getattr(event, "direction", 0.0)
+    g_old = event(T[0], x0)
+    times, states, k = [], [], 0
+    while True:
+        message = solver.step()
+        if solver.status == "failed":
+            raise RuntimeError(f"{method} failed at t = {solver.t:.6g} s: {message}")
+        t, dense = solver.t, None
+        g_new = event(t, solver.y)
+        stop = _crossed(g_old, g_new, direction)
+        if stop:
+            dense = solver.dense_output()
+            t = brentq(lambda s: event(s, dense(s)), solver.t_old, t,
+                       xtol=_ROOT_TOL, rtol=_ROOT_TOL)
+        j = np.searchsorted(T, t, side="right")
+        if j > k:
+            if dense is None:
+                dense = solver.dense_output()
+            times.append(T[k:j])
+            states.append(dense(T[k:j]))
+            k = j
+        if stop or solver.status == "finished":
+            break
+        g_old = g_new
+    if not times:
+        return T[:0], np.empty((np.size(x0), 0))
+    return np.concatenate(times), np.hstack(states)
