@@ -159,6 +159,14 @@ class ExponentialTrajectory(Trajectory):
         return self.constants.copy()
 
 
+def _quintic(s):
+    """The rest-to-rest quintic 10 s^3 - 15 s^4 + 6 s^5 and its first two
+    derivatives in s (Horner form; floats or arrays)."""
+    return (s * s * s * (10.0 + s * (-15.0 + 6.0 * s)),
+            s * s * (30.0 + s * (-60.0 + 30.0 * s)),
+            s * (60.0 + s * (-180.0 + 120.0 * s)))
+
+
 class QuinticTrajectory(Trajectory):
     r"""Rest-to-rest quintic from ``start`` to ``stop`` over ``duration``.
 
@@ -198,25 +206,23 @@ class QuinticTrajectory(Trajectory):
         s = np.clip((t - self.t0) / self.duration, 0.0, 1.0)
         inside = (t > self.t0) & (t < self.t0 + self.duration)
         T = self.duration
-        shape = 10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5
-        dshape = np.where(inside, (30 * s ** 2 - 60 * s ** 3 + 30 * s ** 4) / T, 0.0)
-        ddshape = np.where(inside, (60 * s - 180 * s ** 2 + 120 * s ** 3) / T ** 2,
-                           0.0)
+        shape, dshape, ddshape = _quintic(s)
+        dshape = np.where(inside, dshape / T, 0.0)
+        ddshape = np.where(inside, ddshape / T ** 2, 0.0)
         span = (self.stop - self.start).reshape((2,) + (1,) * t.ndim)
         start = self.start.reshape(span.shape)
         return np.stack([start + span * shape, span * dshape, span * ddshape])
 
     def _at(self, t):
-        # Scalar Horner form of evaluate, for solvers (a few times faster).
+        # evaluate for one time in Python floats, for solvers (a few times
+        # faster than array code).
         T = self.duration
         s = (t - self.t0) / T
         if s <= 0.0 or s >= 1.0:
-            shape = 0.0 if s <= 0.0 else 1.0
-            rate = curvature = 0.0
+            shape, rate, curvature = (0.0 if s <= 0.0 else 1.0), 0.0, 0.0
         else:
-            shape = s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
-            rate = s * s * (30.0 + s * (-60.0 + 30.0 * s)) / T
-            curvature = s * (60.0 + s * (-180.0 + 120.0 * s)) / (T * T)
+            shape, rate, curvature = _quintic(s)
+            rate, curvature = rate / T, curvature / (T * T)
         span = self.stop - self.start
         return np.concatenate((self.start + span * shape, span * rate,
                                span * curvature))
