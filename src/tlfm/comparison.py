@@ -299,29 +299,28 @@ def _rest_jacobian(loop, u, params, eps=1e-7):
     return np.column_stack(columns)
 
 
-def _response(loop, T, x0, solver):
+def _response(loop, T, x0, method, event, **options):
     """`control.input_output_response` of a loop without external inputs.
 
-    For a `FusedClosedLoop` the solver steps the loop's own right-hand side
+    Integrates with the `scipy.integrate` solver ``method`` and its
+    ``options`` up to ``T[-1]``, or to the terminal ``event``.  For a
+    `FusedClosedLoop` the solver steps the loop's own right-hand side
     directly (`solve_with_stop`): python-control's wrapper interpolates the
     (zero) input at every call, a quarter of the cost of these runs, and
     `solve_ivp`'s general event handling costs a fifth.  The response is
     the same `control.TimeResponseData`.
     """
     if not isinstance(loop, FusedClosedLoop):
-        events = solver.pop("events")
-        method = solver.pop("method")
         return ct.input_output_response(
             loop, T, 0.0, x0, solve_ivp_method=method,
-            solve_ivp_kwargs=dict(solver, events=events))
+            solve_ivp_kwargs=dict(options, events=event))
     u, params = np.zeros(loop.ninputs), loop.params
     update, output = loop._update, loop._output
-    if solver.get("method") in _IMPLICIT and "jac" not in solver:
+    if method in _IMPLICIT and "jac" not in options:
         jacobian = _rest_jacobian(loop, u, params)
-        solver = dict(solver, jac=lambda t, x: jacobian)
+        options = dict(options, jac=lambda t, x: jacobian)
     times, states = solve_with_stop(lambda t, x: update(t, x, u, params), T, x0,
-                                    solver.pop("method"), solver.pop("events"),
-                                    **solver)
+                                    method, event, **options)
     outputs = np.array([output(t, states[:, k], u, params)
                         for k, t in enumerate(times)]).T
     return ct.TimeResponseData(
@@ -345,9 +344,9 @@ class ComparisonStudy:
         (tip deflections are millimetres), 0.1 urad on the angles.
     method : {"LSODA", "RK45", "RK23", "DOP853", "Radau", "BDF"}, default "LSODA"
         The `scipy.integrate` solver, named as for `scipy.integrate.solve_ivp`.
-        The arm is stiff (joint
-        friction on the hub inertia gives a real pole near -1e4 1/s that
-        only backstepping cancels), which LSODA detects and handles.
+        The arm is stiff (joint friction on the hub inertia gives a real
+        pole near -1e4 1/s that only backstepping cancels), which LSODA
+        detects and handles.
     step : float, default 0.01
         Output sampling [s] of the metrics.
     disturbance_amplitude : float, default 0.05
@@ -502,11 +501,11 @@ class ComparisonStudy:
         T = s.time_points(self.step)
         x0 = np.zeros(loop.nstates)
         x0[:s.initial_state.size] = s.initial_state
-        solver = dict(method=self.method, rtol=self.rtol, atol=self.atol,
-                      events=divergence_event(plant, s.trajectory, self.divergence_angle,
-                                       self.max_steps))
+        event = divergence_event(plant, s.trajectory, self.divergence_angle,
+                                 self.max_steps)
         try:
-            response = _response(loop, T, x0, solver)
+            response = _response(loop, T, x0, self.method, event, rtol=self.rtol,
+                                 atol=self.atol)
         except (RuntimeError, FloatingPointError, np.linalg.LinAlgError) as exc:
             raise RuntimeError(f"{controller} run failed to integrate: "
                                f"{type(exc).__name__}: {exc}") from exc
