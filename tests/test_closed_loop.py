@@ -132,3 +132,18 @@ def test_failed_integration_says_so():
     true = s.params.replace(EI1=0.95 * s.params.EI1)
     with pytest.raises(RuntimeError, match="integration failed: the loop diverged after"):
         s.simulate(plant_params=true, step=1e-2, rtol=1e-6, atol=1e-9)
+
+
+@pytest.mark.parametrize("build", [
+    lambda p, c, t, **kw: tlfm.closed_loop(p, c, t, **kw),
+    lambda p, c, t, **kw: tlfm.sampled_state_feedback_loop(p, c, t, 1e-3, **kw),
+], ids=["continuous", "sampled"])
+def test_loops_name_the_block_without_its_ports(build):
+    plant, ctrl = tlfm.plant(), tlfm.backstepping_controller()
+    reference = tlfm.paper_trajectory()
+    wrong = ct.nlsys(None, lambda t, x, u, p: np.zeros(2), inputs=0,
+                     outputs=["a", "b"], name="wrong")
+    with pytest.raises(ValueError, match=r"trajectory must output \['theta_d\[0\]'"):
+        build(plant, ctrl, wrong)
+    with pytest.raises(ValueError, match="disturbance must output tau_d"):
+        build(plant, ctrl, reference, disturbance=wrong)

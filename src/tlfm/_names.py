@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["indexed", "state_names", "JOINT_SIGNALS"]
+__all__ = ["indexed", "state_names", "JOINT_SIGNALS", "REFERENCE_SIGNALS"]
 
 
 def indexed(base, count):
@@ -16,6 +16,10 @@ def state_names(n_modes, suffix=""):
             + indexed("dtheta" + suffix, 2) + indexed("ddelta" + suffix,
                                                       2 * n_modes))
 
+
+#: The reference a trajectory outputs and a tracking controller reads.
+REFERENCE_SIGNALS = (indexed("theta_d", 2) + indexed("dtheta_d", 2)
+                     + indexed("ddtheta_d", 2))
 
 #: Two-element joint signals.
 JOINT_SIGNALS = ("tau", "tau_d", "y_tip", "p_tip", "theta_d", "dtheta_d",

@@ -69,7 +69,7 @@ import numpy as np
 from control import NonlinearIOSystem
 
 from ._linalg import solve_spd
-from ._names import indexed, state_names
+from ._names import REFERENCE_SIGNALS as _REFERENCE, indexed, state_names
 from ._validation import as_float_array, check_real, check_square_spd
 from .model import TLFMModel
 from .trajectories import paper_trajectory
@@ -87,8 +87,6 @@ __all__ = [
     "lqr_controller",
     "LQRTrackingLaw",
 ]
-
-_REFERENCE = indexed("theta_d", 2) + indexed("dtheta_d", 2) + indexed("ddtheta_d", 2)
 
 
 def _error_map(c1, c2):

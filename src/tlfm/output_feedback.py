@@ -52,13 +52,12 @@ import numpy as np
 import control as ct
 from control import NonlinearIOSystem
 
-from ._names import indexed
+from ._names import REFERENCE_SIGNALS as _REFERENCE, indexed
 from ._validation import as_float_array, check_positive_int, check_real
 from .estimation import (KalmanEstimator, Sensors, _equilibrium_jacobians,
                          kalman_estimator, sensors as make_sensors)
-from .plant import TLFMPlant
 from .sampled import rk4, rk4_substeps, sampled
-from .scenarios import PaperScenario, paper_scenario
+from .scenarios import PaperScenario, _check_tracking_ports, _fusable, paper_scenario
 
 __all__ = [
     "output_feedback_loop",
@@ -70,8 +69,6 @@ __all__ = [
     "output_feedback_metrics",
     "estimation_report",
 ]
-
-_REFERENCE = indexed("theta_d", 2) + indexed("dtheta_d", 2) + indexed("ddtheta_d", 2)
 
 
 def arm_substeps(model, dt):
@@ -137,15 +134,7 @@ def _check_blocks(plant, controller, trajectory, estimator, sensors, disturbance
     if list(controller.input_labels) != wanted:
         raise ValueError(f"controller inputs must be {wanted}, got "
                          f"{controller.input_labels}")
-    if "tau[0]" not in controller.output_labels:
-        raise ValueError("controller must output tau[0], tau[1]; got "
-                         f"{controller.output_labels}")
-    if any(s not in trajectory.output_labels for s in _REFERENCE):
-        raise ValueError(f"trajectory must output {_REFERENCE}, got "
-                         f"{trajectory.output_labels}")
-    if disturbance is not None and list(disturbance.output_labels) != indexed("tau_d", 2):
-        raise ValueError("disturbance must output tau_d[0], tau_d[1]; got "
-                         f"{disturbance.output_labels}")
+    _check_tracking_ports(controller, trajectory, disturbance)
 
 
 def _disturbed_plant(plant, disturbance):
@@ -447,14 +436,6 @@ class SampledLoop(NonlinearIOSystem):
         return self._output(t, x, u, self._current_params)
 
 
-def _fusable(plant, controller, trajectory, disturbance):
-    return (isinstance(plant, TLFMPlant) and hasattr(controller, "law")
-            and list(controller.output_labels) == indexed("tau", 2) + indexed(
-                "e1", 2) + indexed("e2", 2) + ["V"]
-            and hasattr(getattr(trajectory, "trajectory", None), "_at")
-            and (disturbance is None or hasattr(disturbance, "signal")))
-
-
 def _build(plant, controller, trajectory, estimator, sensors, dt, disturbance,
            substeps, name, fused):
     _check_blocks(plant, controller, trajectory, estimator, sensors, disturbance)
@@ -467,7 +448,9 @@ def _build(plant, controller, trajectory, estimator, sensors, dt, disturbance,
                              "TLFMModel")
         substeps = arm_substeps(model, dt)
     substeps = check_positive_int("substeps", substeps)
-    can_fuse = _fusable(plant, controller, trajectory, disturbance)
+    # The continuous loop's conditions, without measurement noise (the
+    # sensors model it here).
+    can_fuse = _fusable(plant, controller, trajectory, disturbance, None)
     if fused is None:
         fused = can_fuse
     elif fused and not can_fuse:

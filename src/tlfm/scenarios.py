@@ -27,7 +27,7 @@ import numpy as np
 import control as ct
 from control import NonlinearIOSystem
 
-from ._names import indexed, state_names
+from ._names import REFERENCE_SIGNALS as _REFERENCE, indexed, state_names
 from ._validation import as_float_array, check_positive_int, check_real, check_square_spd
 from .controllers import backstepping_controller
 from .parameters import TLFMParameters
@@ -37,7 +37,6 @@ from .trajectories import paper_trajectory
 __all__ = ["closed_loop", "paper_scenario", "PaperScenario", "FusedClosedLoop",
            "divergence_event", "StepBudgetExceeded", "DIVERGENCE_TIP_ANGLE"]
 
-_REFERENCE = indexed("theta_d", 2) + indexed("dtheta_d", 2) + indexed("ddtheta_d", 2)
 _CONTROLLER_OUTPUTS = indexed("tau", 2) + indexed("e1", 2) + indexed("e2", 2) + ["V"]
 
 
@@ -62,19 +61,25 @@ def _check_blocks(plant, controller, trajectory, disturbance, noise):
     if missing:
         raise ValueError(f"controller inputs {missing} are not plant outputs "
                          f"(plant outputs: {plant.output_labels})")
+    _check_tracking_ports(controller, trajectory, disturbance)
+    if noise is not None:
+        unknown = [s for s in noise.input_labels if s not in outputs]
+        if unknown:
+            raise ValueError(f"noise inputs {unknown} are not plant outputs")
+
+
+def _check_tracking_ports(controller, trajectory, disturbance):
+    """The ports every tracking loop needs: the reference out of the
+    trajectory, tau out of the controller, tau_d out of the disturbance."""
     if any(s not in trajectory.output_labels for s in _REFERENCE):
         raise ValueError(f"trajectory must output {_REFERENCE}, got "
                          f"{trajectory.output_labels}")
     if "tau[0]" not in controller.output_labels:
         raise ValueError("controller must output tau[0], tau[1]; got "
                          f"{controller.output_labels}")
-    if disturbance is not None and disturbance.output_labels != indexed("tau_d", 2):
+    if disturbance is not None and list(disturbance.output_labels) != indexed("tau_d", 2):
         raise ValueError("disturbance must output tau_d[0], tau_d[1]; got "
                          f"{disturbance.output_labels}")
-    if noise is not None:
-        unknown = [s for s in noise.input_labels if s not in outputs]
-        if unknown:
-            raise ValueError(f"noise inputs {unknown} are not plant outputs")
 
 
 def _outputs(plant, controller, trajectory, disturbance, noise):

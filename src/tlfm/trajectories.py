@@ -13,7 +13,7 @@ import math
 import numpy as np
 from control import NonlinearIOSystem
 
-from ._names import indexed
+from ._names import REFERENCE_SIGNALS
 from ._validation import as_float_array, check_real
 
 __all__ = [
@@ -26,8 +26,6 @@ __all__ = [
     "rest_to_rest_trajectory",
     "custom_trajectory",
 ]
-
-_OUTPUTS = indexed("theta_d", 2) + indexed("dtheta_d", 2) + indexed("ddtheta_d", 2)
 
 
 class Trajectory:
@@ -313,7 +311,7 @@ def trajectory_system(trajectory, name="trajectory"):
     def output(t, x, u, params):
         return np.asarray(trajectory._at(t))
 
-    sys = NonlinearIOSystem(None, output, inputs=0, outputs=list(_OUTPUTS),
+    sys = NonlinearIOSystem(None, output, inputs=0, outputs=list(REFERENCE_SIGNALS),
                             name=name)
     sys.trajectory = trajectory
     return sys
