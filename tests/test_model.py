@@ -6,7 +6,6 @@ import scipy.linalg as sla
 from hypothesis import given, settings, strategies as st
 from scipy.integrate import solve_ivp
 
-import tlfm
 from tlfm import TLFMModel
 from conftest import random_states
 

@@ -61,7 +61,7 @@ def _gains(data):
     pair = lambda v, d=3: ", ".join(num(x, d) for x in v)
     rows = [
         ["backstepping", "eq (10) of the full nominal model",
-         f":math:`c_1 = c_2 = \\mathrm{{diag}}(2, 40)` (eq 27)"],
+         ":math:`c_1 = c_2 = \\mathrm{diag}(2, 40)` (eq 27)"],
         ["joint PD", "none (the rule uses the rigid inertia at θ_f)",
          f"K_p = ({pair(pd.kp.diagonal())}) N m/rad, "
          f"K_d = ({pair(pd.kd.diagonal())}) N m s/rad"],

@@ -1084,7 +1084,7 @@ def estimation_report(run=None, out="tlfm-estimate", fmt="png", stream=None):
     metrics["files"] = [os.path.basename(f) for f in files] + ["metrics.json"]
     write_json(path, metrics)
     est, track = metrics["estimation"]["delta"], metrics["tracking"]
-    say(f"  delta RMS estimation error (last half) [m]: "
+    say("  delta RMS estimation error (last half) [m]: "
         + ", ".join(f"{v:.2e}" for v in est["rms_error_last_half"]))
     for name in ("output_feedback",) + tuple(baselines):
         say(f"  tracking RMS |e| after {track['after_s']:g} s, "

@@ -27,8 +27,8 @@ import numpy as np
 import control as ct
 from control import NonlinearIOSystem
 
-from ._names import REFERENCE_SIGNALS as _REFERENCE, indexed, state_names
-from ._validation import as_float_array, check_positive_int, check_real, check_square_spd
+from ._names import REFERENCE_SIGNALS as _REFERENCE, indexed
+from ._validation import check_positive_int, check_real, check_square_spd
 from .controllers import backstepping_controller
 from .parameters import TLFMParameters
 from .plant import TLFMPlant, plant as make_plant
