@@ -370,8 +370,10 @@ def sensors(params=None, kind="encoders+strain", n_modes=2, *,
 
 
 # ----------------------------------------------------------------------
-# Linearisation and discretisation (the one place that differentiates the
-# model; `tlfm.linearize` can replace `_jacobians` when it exists).
+# Linearisation and discretisation.  At rest the filter uses the closed
+# form of `tlfm.analysis`; elsewhere central differences of N and g on one
+# batch of 2n + 1 states, several times cheaper per filter step than the
+# complex step of `tlfm.linearize` (the tests check that the two agree).
 # ----------------------------------------------------------------------
 def _equilibrium_jacobians(model, theta):
     r"""Exact A and B (torque columns) of the arm at rest at joint angles
