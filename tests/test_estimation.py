@@ -119,6 +119,12 @@ def test_jacobians_match_the_exact_linearisation_and_finite_differences():
         e[j] = 1e-7 * max(1.0, abs(x[j]))
         J[:, j] = (f_of(x + e, tau) - f_of(x - e, tau)) / (2 * e[j])
     np.testing.assert_allclose(A, J, atol=1e-7 * np.abs(J).max())
+    # ... and against tlfm.linearize's complex step (exact to rounding).
+    arm = tlfm.plant(model.params)
+    lin = tlfm.linearize(arm, (x, np.r_[tau, 0.0, 0.0]), inputs="tau",
+                         method="complex-step")
+    np.testing.assert_allclose(A, lin.A, atol=1e-7 * np.abs(lin.A).max())
+    np.testing.assert_allclose(B, lin.B, rtol=1e-10)
     # f is affine in tau: B = [0; N(q)^-1 b] exactly.
     Binv = np.linalg.solve(model.mass_matrix(x[:6]), model.input_matrix())
     np.testing.assert_allclose(B, np.vstack([np.zeros((6, 2)), Binv]), rtol=1e-10)
