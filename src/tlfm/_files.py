@@ -6,7 +6,7 @@ import json
 import os
 import tempfile
 
-__all__ = ["atomic_write", "write_json", "save_figure"]
+__all__ = ["atomic_write", "write_text", "write_json", "save_figure"]
 
 
 def atomic_write(path, write):
@@ -43,20 +43,25 @@ def _umask():
     return mask
 
 
+def write_text(path, text):
+    """Write ``text`` to ``path`` atomically (UTF-8, newlines as given)."""
+    def write(tmp):
+        with open(tmp, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+    atomic_write(path, write)
+
+
 def write_json(path, data):
     """Write ``data`` as indented JSON, atomically.
 
     NaN and infinity are refused (they are not JSON): a ValueError names
     the file instead of writing something other tools cannot read.
     """
-    def write(tmp):
-        with open(tmp, "w", encoding="utf-8") as fh:
-            try:
-                json.dump(data, fh, indent=2, sort_keys=False, allow_nan=False)
-            except ValueError as exc:
-                raise ValueError(f"{path}: {exc}") from exc
-            fh.write("\n")
-    atomic_write(path, write)
+    try:
+        text = json.dumps(data, indent=2, sort_keys=False, allow_nan=False)
+    except ValueError as exc:
+        raise ValueError(f"{path}: {exc}") from exc
+    write_text(path, text + "\n")
 
 
 def save_figure(fig, path, **kwargs):

@@ -39,12 +39,12 @@ import control as ct
 import numpy as np
 
 from . import controllers as _controllers
-from ._files import save_figure
+from ._files import save_figure, write_text
 from ._integrate import SOLVERS, solve_with_stop
 from ._validation import check_choice, check_positive_int, check_real
 from .metrics import (control_energy, iae, ise, max_abs_after, rms_after,
                       settling_time, signal)
-from .montecarlo import _csv_text, _write_text, monte_carlo
+from .montecarlo import _csv_text, monte_carlo
 from .parameters import TLFMParameters
 from .scenarios import (DIVERGENCE_TIP_ANGLE, FusedClosedLoop, PaperScenario,
                         closed_loop, divergence_event)
@@ -874,7 +874,7 @@ class ComparisonResult:
 
         def text_file(name, text):
             path = os.path.join(out, name)
-            _write_text(path, text)
+            write_text(path, text)
             paths.append(path)
 
         text_file("comparison.txt", self.text())

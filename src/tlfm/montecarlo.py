@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._files import atomic_write
+from ._files import write_text
 from ._validation import check_positive_int
 
 __all__ = ["monte_carlo", "MonteCarloResult", "SampleFailure"]
@@ -212,7 +212,7 @@ class MonteCarloResult:
         """
         text = _csv_text(self.rows())
         if path is not None:
-            _write_text(path, text)
+            write_text(path, text)
         return text
 
 
@@ -232,14 +232,6 @@ def _csv_text(rows):
     for row in rows:
         writer.writerow({k: _format(v) for k, v in row.items()})
     return buffer.getvalue()
-
-
-def _write_text(path, text):
-    """Write ``text`` to ``path`` atomically (UTF-8)."""
-    def write(tmp):
-        with open(tmp, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-    atomic_write(path, write)
 
 
 def monte_carlo(build, samples, executor=None, *, workers=None, progress=None,
