@@ -32,7 +32,7 @@ from ._validation import check_positive_int, check_real, check_square_spd
 from .controllers import backstepping_controller
 from .parameters import TLFMParameters
 from .plant import TLFMPlant, plant as make_plant
-from .trajectories import paper_trajectory
+from .trajectories import Trajectory, paper_trajectory
 
 __all__ = ["closed_loop", "paper_scenario", "PaperScenario", "FusedClosedLoop",
            "divergence_event", "StepBudgetExceeded", "DIVERGENCE_TIP_ANGLE"]
@@ -289,7 +289,7 @@ def _fusable(plant, controller, trajectory, disturbance, noise):
     return (isinstance(plant, TLFMPlant) and hasattr(controller, "law")
             and list(controller.output_labels) == _CONTROLLER_OUTPUTS
             and list(controller.input_labels) == _REFERENCE + list(plant.state_labels)
-            and hasattr(getattr(trajectory, "trajectory", None), "_at")
+            and isinstance(getattr(trajectory, "trajectory", None), Trajectory)
             and (disturbance is None or hasattr(disturbance, "signal"))
             and (noise is None or hasattr(noise, "noise")))
 
