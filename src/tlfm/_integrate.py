@@ -92,6 +92,5 @@ def solve_with_stop(fun, T, x0, method, event, **options):
         if stop or solver.status == "finished":
             break
         g_old = g_new
-    if not times:
-        return T[:0], np.empty((np.size(x0), 0))
+    # The first step reaches past T[0], so there is at least one output.
     return np.concatenate(times), np.hstack(states)
