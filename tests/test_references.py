@@ -461,3 +461,23 @@ BAD = [
 def test_bad_arguments_are_refused_by_name(call, error, match):
     with pytest.raises(error, match=match):
         call()
+
+
+def test_a_stretched_reference_is_checked_over_the_part_it_stretches(rig):
+    # By default the check samples 0 to 10 s; a reference k times slower is
+    # sampled over 0 to 10 k s, the same part of the reference, so that its
+    # peaks are those of the original at the stretched samples.
+    ref = continuous_sigmoid()
+    k = 2.5
+    check = check_reference(time_scaled(ref, k), rig)
+    assert check.t_span == pytest.approx((0.0, 10.0 * k), rel=EPS)
+    t = np.linspace(0.0, 10.0, 10001)
+    explicit = check_reference(time_scaled(ref, k), rig, t=k * t)
+    # The two sample grids differ by rounding (linspace of 0..10 k against
+    # k times linspace of 0..10): a time error of a few ulps of 10 k.
+    for key, peak in explicit.peaks.items():
+        assert check.peaks[key] == pytest.approx(peak, rel=1e-12)
+    # Sampled over 0 to 10 s only, the stretched sigmoid would miss stage 2's
+    # first move down, at 2.5 + 5 s before the stretch.
+    short = check_reference(time_scaled(ref, k), rig, t=t)
+    assert short.times["speed", 1] < 10.0 < check.times["speed", 1]

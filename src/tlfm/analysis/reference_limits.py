@@ -66,7 +66,7 @@ from .._validation import as_float_array, check_positive_pair
 from ..drives import DriveLimits, drive_limits
 from ..model import TLFMModel
 from ..parameters import TLFMParameters
-from ..references import as_trajectory
+from ..references import TimeScaledTrajectory, as_trajectory
 
 __all__ = ["REFERENCE_CHECKS", "ReferenceCheck", "check_reference",
            "reference_deflections", "reference_torques", "scale_to_limits"]
@@ -94,9 +94,13 @@ def _model(arm):
     raise TypeError(f"arm must be TLFMParameters or a TLFMModel, got {arm!r}")
 
 
-def _times(t):
+def _times(t, traj):
     if t is None:
-        return np.linspace(*DEFAULT_TIMES)
+        # A stretched reference is sampled over the same part of the
+        # reference as the one it stretches: 0 to 10 k s.
+        start, stop, n = DEFAULT_TIMES
+        k = traj.k if isinstance(traj, TimeScaledTrajectory) else 1.0
+        return np.linspace(start * k, stop * k, n)
     t = as_float_array("t", t)
     if t.ndim != 1 or t.size < 1:
         raise ValueError(f"t must be a 1-D array of sample times, got shape {t.shape}")
@@ -108,7 +112,7 @@ def _loads(reference, arm, t):
     ``{check: (P, V)}``, each (2, n), the parts that scale as 1/k^2 and 1/k."""
     traj = as_trajectory(reference)
     model = _model(arm)
-    t = _times(t)
+    t = _times(t, traj)
     ref = np.asarray(traj.evaluate(t), dtype=float)
     if not np.isfinite(ref).all():
         raise ValueError("the reference is not finite at every sample of t")
@@ -148,7 +152,8 @@ def reference_torques(reference, arm, t=None):
     arm : TLFMParameters or TLFMModel
         The arm (a model of 2 modes per link if parameters).
     t : array_like, optional
-        Sample times [s]; 0 to 10 s every 1 ms if None.
+        Sample times [s]; 0 to 10 s every 1 ms if None
+        (0 to 10 k s for a `tlfm.time_scaled` reference).
 
     Returns
     -------
@@ -186,7 +191,8 @@ def reference_deflections(reference, arm, t=None):
     arm : TLFMParameters or TLFMModel
         The arm (a model of 2 modes per link if parameters).
     t : array_like, optional
-        Sample times [s]; 0 to 10 s every 1 ms if None.
+        Sample times [s]; 0 to 10 s every 1 ms if None
+        (0 to 10 k s for a `tlfm.time_scaled` reference).
 
     Returns
     -------
@@ -267,7 +273,8 @@ def scale_to_limits(reference, arm, limits=None, t=None, *, checks=None):
         `tlfm.drive_limits` of the arm (current drives) if None; or the
         torque limit of each joint [N m], > 0.
     t : array_like, optional
-        Sample times of the reference [s]; 0 to 10 s every 1 ms if None.
+        Sample times of the reference [s]; 0 to 10 s every 1 ms if None
+        (0 to 10 k s for a `tlfm.time_scaled` reference).
     checks : sequence of str, optional
         With `DriveLimits`, the checks to meet (all of `REFERENCE_CHECKS`
         if None).
@@ -442,7 +449,8 @@ def check_reference(reference, arm, limits=None, t=None):
     limits : DriveLimits, optional
         `tlfm.drive_limits` of the arm (current drives) if None.
     t : array_like, optional
-        Sample times [s]; 0 to 10 s every 1 ms if None.
+        Sample times [s]; 0 to 10 s every 1 ms if None
+        (0 to 10 k s for a `tlfm.time_scaled` reference).
 
     Returns
     -------
