@@ -19,6 +19,7 @@ import tlfm
 from tlfm._names import REFERENCE_SIGNALS
 from tlfm.analysis import (REFERENCE_CHECKS, check_reference, reference_deflections,
                            reference_torques, scale_to_limits)
+from tlfm.analysis.reference_limits import SCALE_MARGIN
 from tlfm.controllers._rigid_arm import RigidArm
 from tlfm.drives import drive_limits
 from tlfm.references import (MOVE_SHAPES, BoundedMoveTrajectory, SigmoidWaveTrajectory,
@@ -311,7 +312,7 @@ def test_undamped_scale_is_the_square_root_of_the_torque_ratio(undamped):
     peak = np.abs(reference_torques(ref, undamped, t)).max(axis=1)
     limits = [0.2, 0.01]
     k = scale_to_limits(ref, undamped, limits, t)
-    assert k == pytest.approx(math.sqrt(np.max(peak / limits)), rel=8 * EPS)
+    assert k == pytest.approx(math.sqrt(np.max(peak / limits)) * (1 + SCALE_MARGIN), rel=8 * EPS)
     assert scale_to_limits(ref, undamped, 2 * peak, t) == 1.0
 
 
@@ -321,7 +322,7 @@ def test_speed_scale_is_the_rate_ratio(rig):
     limits = dataclasses.replace(drive_limits(rig), speed=np.array([0.5, 0.2]))
     rate = np.abs(ref.trajectory.evaluate(t)[1]).max(axis=1)
     k = scale_to_limits(ref, rig, limits, t, checks=["speed"])
-    assert k == pytest.approx(np.max(rate / [0.5, 0.2]), rel=8 * EPS)
+    assert k == pytest.approx(np.max(rate / [0.5, 0.2]) * (1 + SCALE_MARGIN), rel=8 * EPS)
 
 
 @pytest.mark.parametrize("shape", list(MOVE_SHAPES))
@@ -334,10 +335,10 @@ def test_scale_brings_the_binding_peak_to_its_limit(rig, shape):
     assert k > 1
     check = check_reference(time_scaled(ref, k), rig, limits, k * t)
     ratios = {key: peak / check.limit(*key) for key, peak in check.peaks.items()}
-    # At the stretched samples, exactly at the limit (rounding of the split
-    # into the parts that scale as 1/k^2 and 1/k).
-    assert max(ratios.values()) == pytest.approx(1.0, abs=1e-12)
-    assert check.within or max(ratios.values()) <= 1 + 1e-12
+    # At the stretched samples, at the limit but for the stretch's margin
+    # (P/k^2 + V/k falls by at most 2 SCALE_MARGIN), and within it.
+    assert max(ratios.values()) == pytest.approx(1.0, abs=2.5 * SCALE_MARGIN)
+    assert check.within
     # A little faster exceeds it.
     faster = check_reference(time_scaled(ref, k * (1 - 1e-6)), rig, limits, k * t)
     assert not faster.within

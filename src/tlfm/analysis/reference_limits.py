@@ -85,6 +85,10 @@ REFERENCE_CHECKS = MappingProxyType({
 #: Sample times when none are given: 10 s every 1 ms (the paper's run).
 DEFAULT_TIMES = (0.0, 10.0, 10001)
 
+#: Relative lengthening of the stretch `scale_to_limits` returns, so that
+#: the stretched reference checks within its limits despite rounding.
+SCALE_MARGIN = 1e-10
+
 
 def _model(arm):
     if isinstance(arm, TLFMModel):
@@ -247,7 +251,11 @@ def _scale(loads, limits, checks):
                  else getattr(limits, REFERENCE_CHECKS[check][0]))
         for joint in range(2):
             u = min(u, _first_crossing(P[joint], V[joint], bound[joint]))
-    return max(1.0, 1.0 / u)
+    # The crossing is exact in real arithmetic; the stretched reference's
+    # peak, evaluated again, can land an ulp above the limit.  A stretch
+    # longer by SCALE_MARGIN (a thousand times any rounding of the loads,
+    # a millionth of a microsecond per second of motion) keeps it within.
+    return max(1.0, (1.0 + SCALE_MARGIN) / u)
 
 
 def scale_to_limits(reference, arm, limits=None, t=None, *, checks=None):
