@@ -384,7 +384,11 @@ def test_quansers_sigmoid_on_the_rig(rig, undamped):
     assert check_reference(continuous_sigmoid(), undamped).within
     np.testing.assert_array_equal(check.initial_rate, [0.0, 0.0])
     table = check.table()
-    assert len(table.splitlines()) == 2 + 8 + 5 and table.count(" NO") == 4
+    lines = table.splitlines()
+    # Header, rule, 8 rows, then the notes in one parenthesis.
+    assert sum(line.startswith(tuple(REFERENCE_CHECKS)) for line in lines) == 8
+    assert lines[10].startswith("(") and lines[-1].endswith(")")
+    assert table.count(" NO") == 4 and max(map(len, lines)) <= 80
 
 
 def test_check_peaks_are_the_signals_peaks(rig):

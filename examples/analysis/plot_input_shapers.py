@@ -3,15 +3,19 @@ Input shapers and the frequency they are designed for
 =====================================================
 
 An input shaper convolves a reference with a few impulses timed so that the
-vibration each one starts in a mode cancels the others'.  It cancels only at
-the frequency it was designed for; how much vibration it leaves when the
-arm's mode is elsewhere is its *sensitivity curve*, and the band of
-frequency error within which it leaves less than 5 % is its *insensitivity*.
+vibration each one starts in a mode cancels the others', but only at the
+frequency it was designed for.  This example asks how far off that frequency
+each classic shaper still works on the rig.
+
+How much vibration a shaper leaves when the arm's mode is elsewhere is its
+*sensitivity curve*; the band of frequency error within which it leaves less
+than 5 % is its *insensitivity*.
 
 On the Quanser rig the lowest mode (link 1 bending, with the hubs held)
 moves with the elbow angle, and the model that predicts it is itself
-uncertain.  This example designs the four classic shapers for that mode
-from the package's modal analysis and asks which of them tolerate both.
+uncertain.  The four classic shapers are designed here for that mode from
+the package's modal analysis (`tlfm.design_shaper`); which of them tolerate
+both?
 """
 
 import matplotlib.pyplot as plt

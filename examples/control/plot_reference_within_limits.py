@@ -4,7 +4,9 @@ A reference the rig can follow
 
 Before a run on the real arm, ask whether the reference can stay within the
 rig's limits at all: a law that tracks it exactly needs at least the torque
-the rigid arm needs along it.  `tlfm.check_reference` computes that torque,
+the rigid arm needs along it.  If it cannot, run it slower.
+
+`tlfm.check_reference` computes that torque,
 the rate and a quasi-static estimate of the links' deflection along the
 reference, against the limits `tlfm.limit_report` checks after a run;
 `tlfm.scale_to_limits` finds how much slower the reference must run, and

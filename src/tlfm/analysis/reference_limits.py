@@ -56,6 +56,7 @@ the samples.
 from __future__ import annotations
 
 import math
+import textwrap
 from dataclasses import dataclass
 from types import MappingProxyType
 
@@ -88,6 +89,9 @@ DEFAULT_TIMES = (0.0, 10.0, 10001)
 #: Relative lengthening of the stretch `scale_to_limits` returns, so that
 #: the stretched reference checks within its limits despite rounding.
 SCALE_MARGIN = 1e-10
+
+#: Width of the notes under `ReferenceCheck.table` [characters].
+TABLE_WIDTH = 80
 
 
 def _model(arm):
@@ -420,21 +424,25 @@ class ReferenceCheck:
                          f"{peak:.4g}", f"{self.times[check, joint]:.4g}",
                          f"{peak / limit:.3g}", "yes" if peak <= limit else "NO"))
         notes = [
-            "(rigid-arm torque: N(theta_d) ddtheta_d + h(theta_d, dtheta_d) + "
+            "rigid-arm torque: N(theta_d) ddtheta_d + h(theta_d, dtheta_d) + "
             "B dtheta_d with straight links;",
-            " deflection: quasi-static estimate -K^-1 (inertial load of the "
-            "modes), without the links' vibration,",
-            " which a load step (a trapezoidal reference) can double;",
-            f" peaks at the samples of {self.t_span[0]:.4g} to "
+            "deflection: quasi-static estimate -K^-1 (inertial load of the modes), "
+            "without the links' vibration, which a load step (a trapezoidal "
+            "reference) can double;",
+            f"peaks at the samples of {self.t_span[0]:.4g} to "
             f"{self.t_span[1]:.4g} s, spacing up to {2 * self.resolution:.2g} s;",
-            f" stretch in time by k = {self.scale:.4g} to stay within: "
-            "tlfm.time_scaled)"]
+            f"stretch in time by k = {self.scale:.4g} to stay within: "
+            "tlfm.time_scaled"]
         if np.any(self.initial_rate != 0):
             rates = ", ".join(f"{r:.4g}" for r in self.initial_rate)
-            notes[-1] = notes[-1][:-1] + ";"
-            notes.append(f" the reference starts at dtheta_d = ({rates}) rad/s: an "
-                         "arm at rest starts behind it, a transient not checked here)")
-        return "\n".join(format_table(header, rows) + notes)
+            notes[-1] += ";"
+            notes.append(f"the reference starts at dtheta_d = ({rates}) rad/s: an "
+                         "arm at rest starts behind it, a transient not checked here")
+        # One parenthesis of notes, in lines a terminal shows whole.
+        text = textwrap.wrap("(" + " ".join(notes) + ")", width=TABLE_WIDTH,
+                             break_long_words=False, break_on_hyphens=False,
+                             subsequent_indent=" ")
+        return "\n".join(format_table(header, rows) + text)
 
 
 def check_reference(reference, arm, limits=None, t=None):
@@ -492,7 +500,7 @@ def check_reference(reference, arm, limits=None, t=None):
     deflection  1      0.03491  rad    0.02415   5.443   0.692       yes
     deflection  2      0.03491  rad    0.009855  5.443   0.282       yes
     (rigid-arm torque: ...
-     stretch in time by k = 8.297 to stay within: tlfm.time_scaled)
+     s; stretch in time by k = 8.297 to stay within: tlfm.time_scaled)
 
     Quanser's own reference needs more torque than the rig's drives
     deliver on this preset: its joint damping alone, ``Beq1`` = 4 N m s/rad
