@@ -30,8 +30,8 @@ runs = {shaper or "unshaped": study({"controller": law, "shaper": shaper})
         for shaper in study.shapers}
 for name, run in runs.items():
     print(f"{name:>9}: hold error {np.degrees(run['hold_error']):.3f} deg, "
-          f"link 1 ringing {run['ringing_1']:.2e} rad, "
-          f"within limits: {bool(run['within_limits'])}")
+          f"link 1 ringing {run['ringing_1']:.2e} rad")
+    print(f"{'':>11}within limits: {bool(run['within_limits'])}")
     print(f"{'':>11}{run['limits_exceeded']}")
 
 # %%
