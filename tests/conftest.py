@@ -117,6 +117,18 @@ def loaded_params(paper_params):
     return paper_params.replace(mh2=0.05, Jp=2e-4)
 
 
+def random_friction_steps(seed, count):
+    """``count`` random friction steps ``(W, v, c)``: a symmetric positive
+    definite 2 x 2 block, joint rates, and Coulomb limits (some 0)."""
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        A = rng.normal(size=(2, 2))
+        W = A @ A.T + 0.1 * np.eye(2)
+        v = rng.normal(size=2)
+        c = np.abs(rng.normal(size=2)) * rng.choice([0.0, 0.3, 3.0], size=2)
+        yield W, v, c, rng
+
+
 def random_states(model, rng, size, angle=np.pi, deflection=5e-3,
                   rate=2.0, deflection_rate=0.2):
     """Random (q, qd) batches with physically sized entries."""

@@ -14,6 +14,8 @@ from scipy.linalg import eigh
 import tlfm
 from tlfm import _compiled
 
+from conftest import random_friction_steps
+
 
 @pytest.fixture(scope="module")
 def rig_friction():
@@ -252,12 +254,7 @@ def test_coulomb_impulses_minimise_the_implicit_step():
     compiled version (same patterns)."""
     from scipy.optimize import minimize
     from tlfm.sampling import coulomb_impulses
-    rng = np.random.default_rng(7)
-    for _ in range(100):
-        A = rng.normal(size=(2, 2))
-        W = A @ A.T + 0.1 * np.eye(2)
-        v = rng.normal(size=2)
-        c = np.abs(rng.normal(size=2)) * rng.choice([0.0, 0.3, 3.0], size=2)
+    for W, v, c, _ in random_friction_steps(7, 100):
         p = coulomb_impulses(W, v, c)
         Wi = np.linalg.inv(W)
 
@@ -270,6 +267,6 @@ def test_coulomb_impulses_minimise_the_implicit_step():
         assert np.all(np.abs(p) <= c * (1 + 1e-12) + 1e-300)
         if _compiled.enabled():
             from tlfm._compiled.sampled import coulomb_impulses as compiled
-            q = compiled(W[0, 0], W[0, 1], W[1, 1], v[0], v[1], c[0], c[1])
+            q = compiled(W[0, 0], W[0, 1], W[1, 1], v[0], v[1], c[0], c[1])[:2]
             np.testing.assert_allclose(q, p, rtol=1e-9, atol=1e-12 * (np.abs(c).max()
                                                                       + 1))

@@ -38,8 +38,8 @@ class ModelMatrices:
     :math:`w_i(L_i)`, ``tip_angle_rows`` to the angles of eq (2);
     ``alpha2_row`` gives link 2's frame angle; ``delta1``/``delta2`` index
     each link's modal coordinates; ``friction`` holds the joints' Coulomb
-    friction torques and ``coulomb_speed`` its regularisation
-    (`friction_torques`), ``D_rest`` the damping of the arm at rest (``D``
+    friction torques, ``static_friction`` their breakaway levels and
+    ``coulomb_speed`` the regularisation (`friction_torques`), ``D_rest`` the damping of the arm at rest (``D``
     with the friction's slope at zero rate on the joints).
 
     Parameters
@@ -71,8 +71,12 @@ class ModelMatrices:
     coulomb_speed : float
         Their regularisation rate :math:`v_s` [rad/s].
     D_rest : ndarray, shape (nq, nq)
-        ``D`` plus :math:`F_{c,i}/v_s` on the joints: the damping of the
+        ``D`` plus the friction's slope at zero rate on the joints
+        (:math:`F_{c,i}/v_s` without stiction): the damping of the
         linearisation at rest.
+    static_friction : ndarray, shape (2,)
+        The breakaway (static) friction levels :math:`F_{s,i} =
+        \max(\text{stiction}_i, F_{c,i})` [N m].
 
     Examples
     --------
@@ -101,11 +105,22 @@ class ModelMatrices:
     friction: np.ndarray
     coulomb_speed: float
     D_rest: np.ndarray
+    static_friction: np.ndarray
 
     @property
     def has_friction(self):
-        """Whether a joint has Coulomb friction (else none is evaluated)."""
-        return bool(self.friction.any())
+        """Whether a joint has friction (else none is evaluated)."""
+        return bool(self.static_friction.any())
+
+    @property
+    def stribeck_speed(self):
+        """The rate of the Stribeck peak [rad/s] (`friction_torques`)."""
+        return STRIBECK_RATIO * self.coulomb_speed
+
+    @property
+    def has_stiction(self):
+        """Whether a joint's breakaway level exceeds its Coulomb level."""
+        return bool((self.static_friction > self.friction).any())
 
 
 def tip_bodies(params):
@@ -273,9 +288,14 @@ def assemble(params, shapes):
     D[d1, d1] = _modal_damping(N_straight[d1, d1], K1, zeta1)
     D[d2, d2] = _modal_damping(N_straight[d2, d2], K2, zeta2)
     friction = np.array([p.coulomb1, p.coulomb2])
+    static = np.maximum(np.array([p.stiction1, p.stiction2]), friction)
     D_rest = D.copy()
     D_rest[0, 0] += p.coulomb1 / p.coulomb_speed
     D_rest[1, 1] += p.coulomb2 / p.coulomb_speed
+    if (static > friction).any():      # the Stribeck term's slope at rest
+        slope = (static - friction) * _STRIBECK_SLOPE / (STRIBECK_RATIO * p.coulomb_speed)
+        D_rest[0, 0] += slope[0]
+        D_rest[1, 1] += slope[1]
     KD = np.vstack([K, D])         # x @ KD = K q + D qd
     b = np.zeros((nq, 2))
     b[0, 0] = b[1, 1] = 1.0
@@ -290,22 +310,42 @@ def assemble(params, shapes):
         G_rows=G_rows, rhs_rows=np.vstack([-G_rows, b.T]), tip_rows=tip_rows,
         tip_angle_rows=tip_rows / np.array([[p.L1], [p.L2]]),
         alpha2_row=j_alpha,                 # alpha2 = j_alpha . q
-        friction=friction, coulomb_speed=float(p.coulomb_speed), D_rest=D_rest)
+        friction=friction, coulomb_speed=float(p.coulomb_speed), D_rest=D_rest,
+        static_friction=static)
     for value in vars(matrices).values():
         if isinstance(value, np.ndarray):
             value.setflags(write=False)
     return matrices
 
 
-def friction_torques(m, dtheta):
-    r"""The joints' Coulomb friction torques at joint rates ``dtheta``.
+#: The Stribeck peak's rate of `friction_torques`, in units of
+#: ``coulomb_speed``: the friction reaches its breakaway level at
+#: :math:`3 v_s`, where the tanh is within 0.5 % of 1.
+STRIBECK_RATIO = 3.0
 
-    .. math:: f_i = F_{c,i} \tanh(\dot\theta_i / v_s),
+#: The slope at zero of :math:`u\,e^{(1 - u^2)/2}`: :math:`e^{1/2}`.
+_STRIBECK_SLOPE = math.exp(0.5)
+
+
+def friction_torques(m, dtheta):
+    r"""The joints' friction torques at joint rates ``dtheta``.
+
+    .. math:: f_i = F_{c,i} \tanh(\dot\theta_i / v_s)
+              + (F_{s,i} - F_{c,i})\, u_i\, e^{(1 - u_i^2)/2}, \qquad
+              u_i = \frac{\dot\theta_i}{3 v_s},
 
     a smooth Coulomb law (it passes zero with slope :math:`F_{c,i}/v_s` and
-    is within 1 % of :math:`\pm F_{c,i}` beyond :math:`2.65\,v_s`), which
-    adds to :math:`g` of eq (3) on the joint rows.  Real or complex rates
-    (complex-step derivatives), any leading dimensions.
+    is within 1 % of :math:`\pm F_{c,i}` beyond :math:`2.65\,v_s`) with a
+    Stribeck peak: the second term, present only where the breakaway level
+    :math:`F_{s,i}` (``static_friction``) exceeds :math:`F_{c,i}`, peaks at
+    :math:`F_{s,i} - F_{c,i}` at :math:`|\dot\theta_i| = 3 v_s`
+    (`STRIBECK_RATIO`) and fades within a few :math:`v_s` beyond it.  A
+    joint held below :math:`F_{s,i}` creeps at less than :math:`3 v_s`; one
+    driven beyond it breaks away and slips against :math:`F_{c,i}`: the
+    regularised image of the sampled loops' exact stick-slip law
+    (`tlfm.sampling.coulomb_impulses`).  It adds to :math:`g` of eq (3) on
+    the joint rows.  Real or complex rates (complex-step derivatives), any
+    leading dimensions.
 
     Parameters
     ----------
@@ -316,7 +356,11 @@ def friction_torques(m, dtheta):
     -------
     ndarray, shape (..., 2)
     """
-    return m.friction * np.tanh(dtheta / m.coulomb_speed)
+    f = m.friction * np.tanh(dtheta / m.coulomb_speed)
+    if m.has_stiction:
+        u = dtheta / m.stribeck_speed
+        f = f + (m.static_friction - m.friction) * u * np.exp(0.5 * (1.0 - u * u))
+    return f
 
 
 def evaluate_one(m, x):

@@ -75,7 +75,13 @@ it acts as a viscous damping :math:`F_{c,i}/v_s`, which the linearisation
 at rest includes (`rest_linearization`).  It is a regularisation: a joint
 held by less than :math:`F_{c,i}` creeps at about
 :math:`v_s\,\operatorname{artanh}(\tau_i/F_{c,i})` instead of sticking, so
-``coulomb_speed`` is chosen well below the rates of interest.  The
+``coulomb_speed`` is chosen well below the rates of interest.  A breakaway
+level above the Coulomb one (``stiction1``, ``stiction2``) adds a Stribeck
+peak (`tlfm._dynamics.friction_torques`): the friction rises to
+:math:`F_{s,i}` at :math:`3 v_s` and falls back to :math:`F_{c,i}` within
+a few :math:`v_s` more, so that a joint held below :math:`F_{s,i}` creeps
+at less than :math:`3 v_s` and one driven beyond it breaks away, as the
+sampled loops' exact law has it (`tlfm.sampling.coulomb_impulses`).  The
 functions below return :math:`g = h + Kq + D\dot q + b f`, everything but
 :math:`N\ddot q` and the torques.
 """
@@ -271,7 +277,7 @@ class TLFMModel(TipKinematics, RestLinearization, ArmEnergy):
         return self._kernel
 
     def frictionless(self):
-        """The same arm without its joints' Coulomb friction (same basis).
+        """The same arm without its joints' friction (same basis).
 
         What the sampled loops integrate between the friction's impulses
         (`tlfm.sampling.coulomb_projection`): there the Coulomb law is
@@ -281,7 +287,7 @@ class TLFMModel(TipKinematics, RestLinearization, ArmEnergy):
         -------
         TLFMModel
             ``self`` if no joint has friction; else a model with ``coulomb1 =
-            coulomb2 = 0``, built once.
+            coulomb2 = stiction1 = stiction2 = 0``, built once.
 
         Examples
         --------
@@ -293,7 +299,8 @@ class TLFMModel(TipKinematics, RestLinearization, ArmEnergy):
         if not self._m.has_friction:
             return self
         if self._frictionless is None:
-            self._frictionless = TLFMModel(self.params.replace(coulomb1=0.0, coulomb2=0.0),
+            self._frictionless = TLFMModel(self.params.replace(coulomb1=0.0, coulomb2=0.0,
+                                                               stiction1=0.0, stiction2=0.0),
                                            self.n_modes, self.mode_shapes)
         return self._frictionless
 

@@ -117,6 +117,8 @@ FIELD_INFO = MappingProxyType({
     "zeta2": ("-", "modal damping ratio of link 2's modes (zeta if negative)"),
     "coulomb1": ("N m", "joint 1 Coulomb friction torque"),
     "coulomb2": ("N m", "joint 2 Coulomb friction torque"),
+    "stiction1": ("N m", "joint 1 breakaway friction, max(stiction1, coulomb1)"),
+    "stiction2": ("N m", "joint 2 breakaway friction, max(stiction2, coulomb2)"),
     "current_lag1": ("s", "time constant of drive 1's current loop (0: ideal "
                      "current source)"),
     "current_lag2": ("s", "time constant of drive 2's current loop (0: ideal "
@@ -207,7 +209,7 @@ _POSITIVE = ("L1", "L2", "m1", "m2", "EI1", "EI2", "Kg1", "Kg2", "Rm1", "Rm2",
              "coulomb_speed", "gauge_gain1", "gauge_gain2")
 _NONNEGATIVE = ("Jh1", "Jh2", "mh2", "Mp", "Jp", "Beq1", "Beq2",
                 "Km1", "Km2", "Kt1", "Kt2", "Jt1", "Jr2", "coulomb1", "coulomb2",
-                "current_lag1", "current_lag2")
+                "current_lag1", "current_lag2", "stiction1", "stiction2")
 _EFFICIENCIES = ("eta_g1", "eta_g2", "eta_m1", "eta_m2")
 
 
@@ -280,6 +282,12 @@ class TLFMParameters:
         default): the rig's calibration of the strain as a deflection angle,
         relative to the model's :math:`\tfrac{L}{3} w''(0)`.  Used by
         `tlfm.rig_loop`.
+    stiction1, stiction2 : float
+        Breakaway friction torque of each joint [N m], >= 0 (0 by default):
+        a joint at rest sticks while it is held by less than
+        :math:`F_{s,i} = \max(\text{stiction}_i, F_{c,i})` and slips against
+        :math:`F_{c,i}` once moving (`tlfm.sampling.coulomb_impulses`; the continuous model's
+        Stribeck peak, `tlfm.TLFMModel`).
 
     Raises
     ------
@@ -344,6 +352,8 @@ class TLFMParameters:
     current_lag2: float = 0.0
     gauge_gain1: float = 1.0
     gauge_gain2: float = 1.0
+    stiction1: float = 0.0
+    stiction2: float = 0.0
 
     def __post_init__(self):
         for name in _POSITIVE:

@@ -22,13 +22,13 @@ against link 1's tip slope, on a very small inertia), so at 1 kHz at least
 oscillatory modes (up to about 360 rad/s) are then integrated with a
 local error of order :math:`(h\omega)^5 \approx 10^{-8}` per substep.
 
-The joints' Coulomb friction in a fixed-step integration
---------------------------------------------------------
+The joints' friction in a fixed-step integration
+------------------------------------------------
 A joint held by less than its friction level sticks; the regularised law
 of `tlfm.TLFMModel` lets it creep instead, and a small regularisation
 speed makes it too stiff for a fixed step.  The sampled loops therefore
-integrate the Coulomb law exactly, as rigid-body simulators do: each RK4
-step integrates the arm without friction (`tlfm.TLFMModel.frictionless`),
+integrate the stick-slip law exactly, as rigid-body simulators do: each
+RK4 step integrates the arm without friction (`tlfm.TLFMModel.frictionless`),
 then `coulomb_projection` applies the friction's impulse over the step,
 implicitly (the friction of the step's end rate):
 
@@ -37,9 +37,18 @@ implicitly (the friction of the step's end rate):
     \dot q^{+} = \dot q^{*} - N^{-1} b\, p, \qquad
     q^{+} = q^{*} - \tfrac{h}{2} N^{-1} b\, p,
 
-with :math:`p` the joint impulses of `coulomb_impulses`: a slipping joint
-gets :math:`h F_{c,i}\operatorname{sign}(\dot\theta^{+}_i)`, a joint whose
-impulse can stop it (:math:`|p_i| \le h F_{c,i}`) ends the step at rest.
+with :math:`p` the joint impulses of `coulomb_impulses`.  A joint that is
+moving at the start of the step (:math:`\dot\theta_i \ne 0`) sees its
+Coulomb level: it slips with :math:`p_i = h F_{c,i}
+\operatorname{sign}(\dot\theta^{+}_i)`, or ends the step at rest if an
+impulse :math:`|p_i| \le h F_{c,i}` can stop it.  A joint at rest at the
+start of the step (:math:`\dot\theta_i = 0` exactly) sees its breakaway
+level :math:`F_{s,i} = \max(\text{stiction}_i, F_{c,i})`: it stays at rest
+while the impulse that holds it is within :math:`h F_{s,i}`, and else
+breaks away and slips against :math:`h F_{c,i}` from that step on.  A
+joint that ends a step stuck gets its rate set to exactly 0, so that the
+next step sees it at rest.  With no stiction (:math:`F_{s,i} = F_{c,i}`)
+the problem is the convex one of `coulomb_impulses` with one solution.
 The half step on the positions treats the impulse as a constant force over
 the step: a stuck joint then does not move at all (the RK4 step's creep is
 undone exactly for a constant torque), and a slipping joint decelerates
@@ -125,7 +134,8 @@ def rk4(f, t, x, u, params, h, steps, after_step=None):
     steps : int
         Number of steps (0 returns ``x``).
     after_step : callable, optional
-        ``after_step(x) -> x`` applied after each step (the joints' Coulomb
+        ``after_step(x, before) -> x`` applied after each step, with
+        ``before`` the state at the step's start (the joints' friction
         impulse, `coulomb_projection`).
 
     Returns
@@ -150,9 +160,9 @@ def rk4(f, t, x, u, params, h, steps, after_step=None):
         k[1] = f(ti + half, x + half * k[0], u, params)
         k[2] = f(ti + half, x + half * k[1], u, params)
         k[3] = f(ti + h, x + h * k[2], u, params)
-        x = x + weights @ k
+        before, x = x, x + weights @ k
         if after_step is not None:
-            x = after_step(x)
+            x = after_step(x, before)
     return x
 
 
@@ -161,13 +171,14 @@ def rk4(f, t, x, u, params, h, steps, after_step=None):
 _PATTERNS = tuple(itertools.product((0, 1, -1), repeat=2))
 
 
-def coulomb_impulses(W, rate, limit):
-    r"""The joints' Coulomb impulses of one step: the implicit friction law.
+def coulomb_impulses(W, rate, limit, hold=None):
+    r"""The joints' friction impulses of one step: the implicit friction law.
 
     Finds :math:`p` with :math:`\dot\theta^{+} = \dot\theta^{*} - W p`
     and, per joint, :math:`p_i = c_i \operatorname{sign}(\dot\theta^{+}_i)`
-    if :math:`\dot\theta^{+}_i \neq 0`, else :math:`|p_i| \le c_i`: the
-    optimality condition of
+    if :math:`\dot\theta^{+}_i \neq 0`, else :math:`|p_i| \le s_i`, with
+    :math:`s_i` the holding limit (``hold``, the Coulomb limit :math:`c_i`
+    by default).  With :math:`s = c` this is the optimality condition of
 
     .. math:: \min_v \tfrac12 (v - \dot\theta^{*})^\top W^{-1}
               (v - \dot\theta^{*}) + \sum_i c_i |v_i|,
@@ -175,7 +186,11 @@ def coulomb_impulses(W, rate, limit):
     a strictly convex problem with one solution, found by trying the nine
     stick/slip patterns of the two joints (the consistent one; at a
     pattern's boundary, where rounding can make none exactly consistent,
-    the least inconsistent).
+    the least inconsistent).  With a holding limit above :math:`c_i` (a
+    joint at rest, held by its breakaway friction) a joint may be
+    consistent both stuck and slipping; the patterns are tried with the
+    stuck ones first, so a joint sticks whenever the impulse that holds it
+    is within :math:`s_i`.
 
     Parameters
     ----------
@@ -185,6 +200,10 @@ def coulomb_impulses(W, rate, limit):
         The joint rates :math:`\dot\theta^{*}` before the impulse [rad/s].
     limit : ndarray, shape (2,)
         :math:`c_i = h F_{c,i}` [N m s], >= 0 (0: no friction on that joint).
+    hold : ndarray, shape (2,), optional
+        :math:`s_i \ge c_i` [N m s]: the largest impulse that holds a joint
+        at rest (:math:`h F_{s,i}` for a joint at rest at the step's start);
+        default ``limit``.
 
     Returns
     -------
@@ -203,10 +222,21 @@ def coulomb_impulses(W, rate, limit):
     [0.05, 0.001]
     >>> (np.array([0.5, 0.5]) - W @ p).tolist()
     [0.0, 0.4]
+
+    Joint 2 at rest, held by a breakaway level 10 times its Coulomb level:
+
+    >>> coulomb_impulses(W, np.array([0.5, 0.5]), np.array([0.1, 0.001]),
+    ...                  hold=np.array([0.1, 0.01])).tolist()
+    [0.05, 0.005]
     """
-    best, best_violation = np.zeros(2), math.inf
+    return _impulses(W, rate, limit, limit if hold is None else hold)[0]
+
+
+def _impulses(W, rate, limit, hold):
+    # coulomb_impulses, and the pattern found (0: the joint is stuck).
+    best, best_pattern, best_violation = np.zeros(2), (1, 1), math.inf
     for pattern in _PATTERNS:
-        if any(s == 0 and c == 0.0 for s, c in zip(pattern, limit)):
+        if any(s == 0 and c == 0.0 for s, c in zip(pattern, hold)):
             continue                       # a joint without friction cannot stick
         stuck = [i for i in range(2) if pattern[i] == 0]
         p = np.array([limit[i] * pattern[i] for i in range(2)], dtype=float)
@@ -221,22 +251,24 @@ def coulomb_impulses(W, rate, limit):
         violation = 0.0
         for i in range(2):
             if pattern[i] == 0:
-                violation = max(violation, abs(p[i]) - limit[i])
-            elif limit[i] > 0.0:
+                violation = max(violation, abs(p[i]) - hold[i])
+            elif hold[i] > 0.0:
                 violation = max(violation, -pattern[i] * after[i] / W[i, i])
         if violation <= 0.0:
-            return p
+            return p, pattern
         if violation < best_violation:
-            best, best_violation = p, violation
-    return best
+            best, best_pattern, best_violation = p, pattern, violation
+    return best, best_pattern
 
 
-def coulomb_projection(model, x, h):
-    r"""The arm's state after the joints' Coulomb impulse over a step ``h``.
+def coulomb_projection(model, x, h, before=None):
+    r"""The arm's state after the joints' friction impulse over a step ``h``.
 
     See the module notes: ``x`` is the state an RK4 step of the
-    frictionless arm reached; the friction of ``model`` (``coulomb1``, ``coulomb2``)
-    acts on it as the impulse `coulomb_impulses` gives.
+    frictionless arm reached; the friction of ``model`` (``coulomb1``,
+    ``coulomb2``, and ``stiction1``, ``stiction2`` for a joint at rest at the
+    step's start) acts on it as the impulse `coulomb_impulses` gives, and a
+    joint that ends the step stuck is left with a rate of exactly 0.
 
     Parameters
     ----------
@@ -246,6 +278,10 @@ def coulomb_projection(model, x, h):
         The state at the end of the step, before the impulse.
     h : float
         The step [s].
+    before : ndarray, shape (2 nq,), optional
+        The state at the step's start: a joint whose rate is exactly 0 there
+        is held by its breakaway level.  Default: every joint moving (the
+        Coulomb levels alone).
 
     Returns
     -------
@@ -265,17 +301,24 @@ def coulomb_projection(model, x, h):
     >>> float(abs(after[6])) < 1e-15                    # stuck
     True
     """
-    limit = h * model.matrices.friction
-    if not limit.any():
+    m = model.matrices
+    if not m.has_friction:
         return x
     nq = model.nq
+    limit = h * m.friction
+    hold = limit
+    if before is not None and m.has_stiction:
+        hold = np.where(before[nq:nq + 2] == 0.0, h * m.static_friction, limit)
     N = model.mass_matrix(x[:nq])
     Z = np.linalg.solve(N, model.input_matrix())      # N^-1 b, (nq, 2)
-    p = coulomb_impulses(Z[:2], x[nq:nq + 2], limit)
+    p, pattern = _impulses(Z[:2], x[nq:nq + 2], limit, hold)
     dv = Z @ p
     out = x.copy()
     out[:nq] -= 0.5 * h * dv
     out[nq:] -= dv
+    for i in range(2):
+        if pattern[i] == 0:
+            out[nq + i] = 0.0                          # stuck: at rest exactly
     return out
 
 

@@ -24,7 +24,9 @@ __all__ = ["pack_model", "terms", "cholesky_solve", "accelerations",
 
 #: Entries of a model record: nq, the two index ranges of the modal
 #: coordinates, the handles of W, the stacked N_m, the rows of g and the
-#: joints' Coulomb friction ``[coulomb1, coulomb2, coulomb_speed]``, then 1 if a
+#: joints' friction ``[coulomb1, coulomb2, coulomb_speed, stribeck_speed,
+#: F_s1 - coulomb1, F_s2 - coulomb2]`` (the Stribeck peak's rate and the
+#: breakaway levels' excess, `tlfm._dynamics.friction_torques`), then 1 if a
 #: joint has friction.
 MODEL_RECORD = 10
 
@@ -42,7 +44,9 @@ def pack_model(pack, matrices):
         ranges += [lo, hi]
     return pack.record([m.nq, *ranges, pack.array(m.W), pack.array(m.Nm_flat),
                         pack.array(m.G_rows),
-                        pack.array([*m.friction, m.coulomb_speed]),
+                        pack.array([*m.friction, m.coulomb_speed,
+                                    m.stribeck_speed,
+                                    *(m.static_friction - m.friction)]),
                         int(m.has_friction)])
 
 
@@ -107,6 +111,10 @@ def terms(F, I, rec, x, N, g, w):
         fc = vec(F, I, I[rec + 8])
         g[0] += fc[0] * math.tanh(x[nq] / fc[2])
         g[1] += fc[1] * math.tanh(x[nq + 1] / fc[2])
+        for i in range(2):
+            if fc[4 + i] != 0.0:
+                u = x[nq + i] / fc[3]
+                g[i] += fc[4 + i] * u * math.exp(0.5 * (1.0 - u * u))
 
 
 @jit

@@ -4,12 +4,13 @@ What `tlfm.loops.sampled.SampledLoop` and `tlfm.loops.rig.RigLoop`
 integrate between two samples: ``tlfm.sampling.rk4`` of eq (3) under the
 held torque (or a drive's torque relaxing to it, `ArmKernel.__call__`), the
 disturbance block (if any) evaluated at the stage times, and the joints'
-Coulomb impulse after each step (``tlfm.sampling.coulomb_projection``), in
+friction impulse after each step (``tlfm.sampling.coulomb_projection``), in
 one compiled call per sample.
 
 An arm record (``tlfm.loops.bridge.arm_kernel`` writes it): the handles of
 the model's record (of the arm without friction), of the disturbance's
-record, of ``[coulomb1, coulomb2]``, then 1 if a joint has friction.
+record, of ``[coulomb1, coulomb2, F_s1, F_s2]`` (the Coulomb and the
+breakaway levels), then 1 if a joint has friction.
 """
 
 from __future__ import annotations
@@ -52,18 +53,23 @@ def _arm_rhs(F, I, rec, t, x, tau0, tau1, out, w):
 
 
 @jit
-def coulomb_impulses(W00, W01, W11, v0, v1, c0, c1):
+def coulomb_impulses(W00, W01, W11, v0, v1, c0, c1, s0_hold=-1.0, s1_hold=-1.0):
     """`tlfm.sampling.coulomb_impulses` for the 2 x 2 block ``W`` (same
-    patterns, same order, same rule)."""
+    patterns, same order, same rule); the holding limits ``s*_hold`` are
+    the Coulomb limits ``c*`` where negative (the default).  Returns the
+    impulses and, per joint, whether it ends the step stuck."""
+    h0 = c0 if s0_hold < 0.0 else s0_hold
+    h1 = c1 if s1_hold < 0.0 else s1_hold
     best0 = best1 = 0.0
+    stuck0 = stuck1 = False
     best_violation = np.inf
     for a in range(3):
         s0 = 0 if a == 0 else (1 if a == 1 else -1)
-        if s0 == 0 and c0 == 0.0:
+        if s0 == 0 and h0 == 0.0:
             continue
         for b in range(3):
             s1 = 0 if b == 0 else (1 if b == 1 else -1)
-            if s1 == 0 and c1 == 0.0:
+            if s1 == 0 and h1 == 0.0:
                 continue
             p0, p1 = c0 * s0, c1 * s1
             if s0 == 0 and s1 == 0:
@@ -78,24 +84,26 @@ def coulomb_impulses(W00, W01, W11, v0, v1, c0, c1):
             after1 = v1 - (W01 * p0 + W11 * p1)
             violation = 0.0
             if s0 == 0:
-                violation = max(violation, abs(p0) - c0)
-            elif c0 > 0.0:
+                violation = max(violation, abs(p0) - h0)
+            elif h0 > 0.0:
                 violation = max(violation, -s0 * after0 / W00)
             if s1 == 0:
-                violation = max(violation, abs(p1) - c1)
-            elif c1 > 0.0:
+                violation = max(violation, abs(p1) - h1)
+            elif h1 > 0.0:
                 violation = max(violation, -s1 * after1 / W11)
             if violation <= 0.0:
-                return p0, p1
+                return p0, p1, s0 == 0, s1 == 0
             if violation < best_violation:
                 best0, best1, best_violation = p0, p1, violation
-    return best0, best1
+                stuck0, stuck1 = s0 == 0, s1 == 0
+    return best0, best1, stuck0, stuck1
 
 
 @jit
-def _coulomb(F, I, model, x, h, c0, c1, w):
-    # tlfm.sampling.coulomb_projection, in place; False if N is not
-    # positive definite.
+def _coulomb(F, I, model, x, h, c0, c1, hold0, hold1, w):
+    # tlfm.sampling.coulomb_projection, in place, with the breakaway levels
+    # hold0, hold1 for joints at rest at the step's start (the caller
+    # chooses); False if N is not positive definite.
     nq = I[model]
     N = w[:nq * nq].reshape((nq, nq))
     g = w[nq * nq:nq * nq + nq]
@@ -113,12 +121,17 @@ def _coulomb(F, I, model, x, h, c0, c1, w):
     if not cholesky_solve(N, e, z1, rest):
         return False
     # W = (N^-1 b) rows of the joints; symmetric, its (0, 1) entry from z1.
-    p0, p1 = coulomb_impulses(z0[0], z1[0], z1[1], x[nq], x[nq + 1], h * c0, h * c1)
+    p0, p1, stuck0, stuck1 = coulomb_impulses(z0[0], z1[0], z1[1], x[nq], x[nq + 1],
+                                              h * c0, h * c1, h * hold0, h * hold1)
     half = 0.5 * h
     for i in range(nq):
         dv = z0[i] * p0 + z1[i] * p1
         x[i] -= half * dv
         x[nq + i] -= dv
+    if stuck0:
+        x[nq] = 0.0                     # stuck: at rest exactly
+    if stuck1:
+        x[nq + 1] = 0.0
     return True
 
 
@@ -129,8 +142,9 @@ def rk4(F, I, rec, t, x, target0, target1, start0, start1, lag0, lag1, h, steps,
 
     The arithmetic of `tlfm.sampling.rk4`; the joint torques at each stage
     time relax from ``start`` to ``target`` with the time constants ``lag``
-    (0: ``target`` held), and the Coulomb impulse follows each step when a
-    joint has friction.  False if a mass matrix is not positive definite.
+    (0: ``target`` held), and the friction impulse follows each step when a
+    joint has friction (the breakaway level for a joint at rest at the
+    step's start, the Coulomb level for a moving one).  False if a mass matrix is not positive definite.
     """
     n = x.size
     w = np.empty(scratch_size(n // 2))
@@ -139,13 +153,17 @@ def rk4(F, I, rec, t, x, target0, target1, start0, start1, lag0, lag1, h, steps,
     half = 0.5 * h
     w0, w1 = h * (1.0 / 6.0), h * (2.0 / 6.0)
     friction = I[rec + 3] != 0
-    c0 = c1 = 0.0
+    c0 = c1 = fs0 = fs1 = 0.0
     if friction:
         fc = vec(F, I, I[rec + 2])
-        c0, c1 = fc[0], fc[1]
+        c0, c1, fs0, fs1 = fc[0], fc[1], fc[2], fc[3]
+    nq = n // 2
     out[:] = x
     for i in range(steps):
         ti = t + i * h
+        # The breakaway level holds a joint at rest at the step's start.
+        hold0 = fs0 if out[nq] == 0.0 else c0
+        hold1 = fs1 if out[nq + 1] == 0.0 else c1
         a0 = _torque(t, ti, target0, start0, lag0)
         a1 = _torque(t, ti, target1, start1, lag1)
         if not _arm_rhs(F, I, rec, ti, out, a0, a1, k[0], w):
@@ -169,7 +187,7 @@ def rk4(F, I, rec, t, x, target0, target1, start0, start1, lag0, lag1, h, steps,
         for j in range(n):
             out[j] = out[j] + (((w0 * k[0, j] + w1 * k[1, j]) + w1 * k[2, j])
                                + w0 * k[3, j])
-        if friction and not _coulomb(F, I, I[rec], out, h, c0, c1, w):
+        if friction and not _coulomb(F, I, I[rec], out, h, c0, c1, hold0, hold1, w):
             return False
     return True
 

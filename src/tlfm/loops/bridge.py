@@ -309,7 +309,7 @@ def arm_kernel(model, signal):
     Parameters
     ----------
     model : TLFMModel
-        The arm; its joints' Coulomb friction, if any, is applied by the
+        The arm; its joints' friction, if any, is applied by the
         kernel's impulses (``tlfm.sampling.coulomb_projection``) on the arm
         without it (`tlfm.TLFMModel.frictionless`).
     signal : tlfm.signals.DisturbanceSignal or None
@@ -329,9 +329,10 @@ def arm_kernel(model, signal):
     dist = pack_disturbance(pack, signal)
     if dist is None:
         return None
-    friction = model.matrices.friction
+    m = model.matrices
+    friction = np.r_[m.friction, m.static_friction]       # Coulomb, breakaway
     record = pack.record([model.frictionless().pack_kernel(pack), dist,
-                          pack.array(friction), int(friction.any())])
+                          pack.array(friction), int(m.has_friction)])
     kernel = ArmKernel(*pack.finish(), record)
     if _first_use["arm"]:
         with _compiled.announced("the compiled arm step"):

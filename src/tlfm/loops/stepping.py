@@ -4,8 +4,8 @@ r"""The arm over one sample of a digital loop: RK4 substeps, compiled or not.
 `tlfm.loops.rig`) call between two samples: the continuous arm under a
 held torque (or a current drive's torque relaxing to its command), with a
 disturbance block evaluated at the stage times, integrated by
-`tlfm.sampling.rk4`, and the joints' Coulomb friction applied exactly, as
-an impulse after each step (`tlfm.sampling.coulomb_projection`).  It runs
+`tlfm.sampling.rk4`, and the joints' friction (Coulomb and breakaway)
+applied exactly, as an impulse after each step (`tlfm.sampling.coulomb_projection`).  It runs
 the compiled kernel (`tlfm.loops.bridge.arm_kernel`) when the core is
 enabled, the same arithmetic on numpy otherwise.
 """
@@ -141,7 +141,7 @@ class ArmStepper:
 
         after = None
         if model is not smooth:
-            def after(xs):
-                return coulomb_projection(model, xs, h)
+            def after(xs, before):
+                return coulomb_projection(model, xs, h, before)
         return rk4(rhs, t, x, np.asarray(torque, dtype=float), smooth, h,
                    self.substeps, after_step=after)
