@@ -33,13 +33,19 @@ import numpy as np
 
 import tlfm
 from tlfm._files import write_json
+from tlfm.recordings.replays import RINGING_CUTOFF
 
-#: The fitted fields: the joints' viscous and Coulomb friction, the links'
-#: damping, rigidities and gauge gains.  The rigidities carry the links'
-#: ringing frequencies (a fit of drive 1's inertia instead, with the data
-#: sheet's EI1, left link 1 ringing 7-13 % low in closed loop).
-FREE = ("Beq1", "Beq2", "coulomb1", "coulomb2", "zeta1", "zeta2",
-        "gauge_gain1", "gauge_gain2", "EI1", "EI2")
+#: The fitted fields: the joints' viscous, Coulomb and breakaway friction,
+#: the links' damping, rigidities and gauge gains.  The rigidities carry the
+#: links' ringing frequencies (a fit of drive 1's inertia instead, with the
+#: data sheet's EI1, left link 1 ringing 7-13 % low in closed loop).  The
+#: breakaway levels act only above the Coulomb ones (max(stiction, coulomb)):
+#: they are fitted in a second stage, from the first stage's fit of the
+#: rest, starting from the torques the drives hold between moves
+#: (`hold_torques`) or above the fitted Coulomb levels, where the fit's
+#: steps see them.
+FREE = ("Beq1", "Beq2", "coulomb1", "coulomb2", "stiction1", "stiction2",
+        "zeta1", "zeta2", "gauge_gain1", "gauge_gain2", "EI1", "EI2")
 
 CHANNELS = ("theta[0]", "theta[1]", "gauge[0]", "gauge[1]", "i_m[0]", "i_m[1]")
 
@@ -58,14 +64,27 @@ def split(unit):
             rec.window(first, cut), rec.window(cut, last))
 
 
-def ringing(metrics, channel):
-    pairs = [(r["simulated"]["frequency"], r["measured"]["frequency"])
-             for r in metrics.gauges[channel]["ringing"]]
-    pairs = [(s, m) for s, m in pairs if s is not None and m is not None]
-    if not pairs:
-        return math.nan, math.nan
-    s, m = np.array(pairs).T
-    return float(np.median(s)), float(np.median(m))
+def hold_torques(rec, params):
+    """The largest torque each drive holds, steady, between two moves [N m].
+
+    Per hold (from `tlfm.recordings.SETTLE_AFTER` after a step of the
+    reference to the next step), the mean measured current times the
+    drive's torque constant: with the hub off its reference and the current
+    steady, what static friction holds.
+    """
+    ktg = tlfm.drives.drive_constants(params.as_dict())[0]
+    ref = np.array([rec[f"theta_ref[{i}]"] for i in range(2)])
+    steps = np.flatnonzero(np.any(np.diff(ref, axis=1) != 0.0, axis=0)) + 1
+    steps = [k for j, k in enumerate(steps) if j == 0 or k - steps[j - 1] > 1]
+    edges = [*steps, rec.time.size]
+    held = np.zeros(2)
+    for start, end in zip(edges[:-1], edges[1:]):
+        window = (rec.time >= rec.time[start] + tlfm.recordings.SETTLE_AFTER) & (
+            np.arange(rec.time.size) < end)
+        if window.any():
+            current = np.array([rec[f"i_m[{i}]"][window].mean() for i in range(2)])
+            held = np.maximum(held, np.abs(current) * ktg)
+    return held
 
 
 def main():
@@ -84,8 +103,27 @@ def main():
     for unit in args.unit:
         fitted_on, validated_on, fit_part, check_part = split(unit)
         start = time.perf_counter()
-        fit = tlfm.identify([(fit_part, lqr)], free=args.free.split(","), validation=[(check_part, lqr)],
-                            workers=args.workers, max_nfev=args.max_nfev)
+        free = args.free.split(",")
+        params = tlfm.TLFMParameters.quanser_2dsfl()
+        sticking = [f for f in free if f.startswith("stiction")]
+        if sticking:
+            # First without the breakaway levels, from the data sheet; then
+            # all of FREE from there, each breakaway level starting above
+            # its fitted Coulomb level (below it, it has no effect).
+            first = tlfm.identify([(fit_part, lqr)],
+                                  free=[f for f in free if f not in sticking],
+                                  params=params, workers=args.workers,
+                                  max_nfev=args.max_nfev)
+            params = first.params
+            held = hold_torques(fit_part, params)
+            print(f"== {unit}: first stage in {time.perf_counter() - start:.0f} s; "
+                  f"drives hold {held[0]:.3f}, {held[1]:.3f} N m between moves")
+            params = params.replace(**{
+                f"stiction{i}": max(float(held[i - 1]), 1.25 * getattr(params, f"coulomb{i}"))
+                for i in (1, 2)})
+        fit = tlfm.identify([(fit_part, lqr)], free=free, params=params,
+                            validation=[(check_part, lqr)], workers=args.workers,
+                            max_nfev=args.max_nfev)
         seconds = time.perf_counter() - start
         print(f"== {unit}: fit {fit_part.time[0]:.1f}-{fit_part.time[-1]:.1f} s, "
               f"validation {check_part.time[0]:.1f}-{check_part.time[-1]:.1f} s, "
@@ -102,10 +140,12 @@ def main():
             e = [m.errors[c]["rms"] * k for m in (preset, fitted, lumped)]
             ratios[c] = e[1] / e[2]
             print(f"{c:16s} {e[0]:11.4f} {e[1]:9.4f} {e[2]:9.4f} {ratios[c]:14.2f}  {unit_name}")
-        rings = {c: ringing(fitted, c) for c in ("gauge[0]", "gauge[1]")}
-        for c, (s, m) in rings.items():
-            print(f"{c} ringing: fitted {s:.3f} Hz, measured {m:.3f} Hz "
-                  f"({100 * (s - m) / m:+.1f} %)")
+        for c in ("gauge[0]", "gauge[1]"):
+            for mode, what in ((None, f"low-passed at {RINGING_CUTOFF:g} Hz"),
+                               (0, "link 1's mode"), (1, "link 2's mode")):
+                s, m = fitted.ringing(c, mode)
+                print(f"{c} ringing, {what}: fitted {s:.3f} Hz, measured {m:.3f} Hz "
+                      f"({100 * (s - m) / m:+.1f} %)")
         peaks = {c: fitted.currents[c]["peak"] for c in ("i_m[0]", "i_m[1]")}
         for c, (s, m) in peaks.items():
             print(f"{c} peak: fitted {s:.3f} A, measured {m:.3f} A ({100 * (s - m) / m:+.1f} %)")

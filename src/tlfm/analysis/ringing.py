@@ -57,7 +57,7 @@ from scipy.signal import find_peaks
 
 from .._validation import as_float_array, check_positive_int, check_real
 
-__all__ = ["free_decay", "FreeDecay"]
+__all__ = ["free_decay", "FreeDecay", "ringing_bands", "modal_decays"]
 
 #: Relative deviation of a half period from the median that ends the decay.
 _SPACING_TOLERANCE = 0.25
@@ -353,3 +353,148 @@ def free_decay(t, y, *, prominence=0.05, window=None, min_cycles=2, name="y"):
         frequency_spread=float(np.std(per_cycle_f, ddof=1)),
         log_decrement_spread=float(np.std(per_cycle_delta, ddof=1)),
         misfit=misfit, times=times, values=values)
+
+
+def ringing_bands(low, high):
+    r"""Pass bands that part the modes of a ringing signal [Hz].
+
+    Each mode :math:`k` is known to ring within :math:`[l_k, h_k]`, e.g.
+    between its frequency with the hubs clamped and with them free (a
+    closed loop holds the hubs between the two; `tlfm.analysis.
+    natural_frequencies`).  The bands meet at the geometric mean of
+    neighbouring intervals, :math:`\sqrt{h_k l_{k+1}}`, and reach as far
+    beyond the outer intervals as the narrowest gap between two of them,
+    so that every interval sits inside its band with a margin on each side.
+
+    Parameters
+    ----------
+    low, high : array_like, shape (m,)
+        The modes' intervals [Hz], ascending and apart: ``0 < low[k] <=
+        high[k] < low[k + 1]``.
+
+    Returns
+    -------
+    ndarray, shape (m, 2)
+        The bands' lower and upper edges [Hz].
+
+    Raises
+    ------
+    ValueError
+        If the intervals are not positive, ascending and apart.
+
+    Examples
+    --------
+    >>> from tlfm.analysis.ringing import ringing_bands
+    >>> ringing_bands([1.8, 4.1], [3.3, 6.9]).round(2)
+    array([[1.61, 3.68],
+           [3.68, 7.69]])
+    """
+    low = as_float_array("low", low)
+    high = as_float_array("high", high)
+    if low.ndim != 1 or high.shape != low.shape or low.size == 0:
+        raise ValueError(f"low and high must be 1-D of one length, got shapes "
+                         f"{low.shape} and {high.shape}")
+    if not (low > 0).all() or not (high >= low).all() or not (low[1:] > high[:-1]).all():
+        raise ValueError(f"the modes' intervals must be positive, ascending and apart, "
+                         f"got low={low.tolist()}, high={high.tolist()}")
+    edges = np.sqrt(high[:-1] * low[1:])
+    margin = float(np.sqrt((low[1:] / high[:-1]).min())) if low.size > 1 else 2.0
+    return np.column_stack([np.r_[low[0] / margin, edges],
+                            np.r_[edges, high[-1] * margin]])
+
+
+#: Order of the Butterworth band-pass of `modal_decays` (each direction):
+#: a mode at twice the nearest edge is attenuated 2^-8 by the two passes.
+BAND_ORDER = 4
+
+
+def modal_decays(t, y, bands, *, start=None, stop=None, **options):
+    r"""The free decay of each mode of a ringing signal, read band by band.
+
+    A signal in which several modes ring (link 2's gauge sees link 1's
+    mode beside its own) has extrema that no single decay fits.  Each mode
+    is isolated by a zero-phase Butterworth band-pass (`BAND_ORDER`,
+    forward and backward, `scipy.signal.sosfiltfilt`) over the whole of
+    ``y``, and `free_decay` reads it in ``[start, stop)``.  A linear filter
+    maps a damped sinusoid :math:`e^{st}` to :math:`H(s) e^{st}`, once its
+    own transient has died out: the frequency and the decay are kept, only
+    the amplitude and phase change (and the zero-phase pass undoes the
+    phase), so the readings keep `free_decay`'s exactness, up to what the
+    stop band leaves of the other modes.
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        Uniformly sampled times [s].
+    y : array_like, shape (n,)
+        The signal.
+    bands : array_like, shape (m, 2)
+        The pass bands [Hz] (`ringing_bands`), below the Nyquist frequency.
+    start, stop : float, optional
+        The window of the free decay [s] (default: the whole signal).
+    **options
+        Passed to `free_decay` (``prominence``, ``min_cycles``, ...).
+
+    Returns
+    -------
+    list of FreeDecay or None
+        One per band; None where the band's signal does not read as a free
+        decay of enough cycles in the window, or rings outside the band
+        (the stop band's leakage of a neighbouring mode, where the band's
+        own mode does not ring).
+
+    Raises
+    ------
+    ValueError
+        If ``t`` is not uniform, ``y`` not of its length, a band not within
+        (0, Nyquist) or the window holds fewer than 64 samples.
+
+    Examples
+    --------
+    Two modes, 1.9 Hz and 5.6 Hz, read apart:
+
+    >>> import numpy as np
+    >>> from tlfm.analysis.ringing import modal_decays
+    >>> t = np.arange(0, 8, 0.002)
+    >>> y = (np.exp(-0.25 * t) * np.cos(2 * np.pi * 1.9 * t)
+    ...      + 0.5 * np.exp(-1.0 * t) * np.cos(2 * np.pi * 5.6 * t))
+    >>> one, two = modal_decays(t, y, [[1.0, 3.5], [3.5, 9.0]], start=1.0)
+    >>> round(one.frequency, 3), round(two.frequency, 3)
+    (1.9, 5.6)
+    """
+    from scipy.signal import butter, sosfiltfilt
+    t = as_float_array("t", t)
+    y = as_float_array("y", y)
+    if t.ndim != 1 or y.shape != t.shape:
+        raise ValueError(f"t and y must be 1-D arrays of one length, got shapes "
+                         f"{t.shape} and {y.shape}")
+    bands = as_float_array("bands", bands, trailing=(2,))
+    dt = np.diff(t)
+    if t.size < 64 or not np.allclose(dt, dt.mean(), rtol=1e-6, atol=0):
+        raise ValueError("t must be uniformly sampled, at least 64 samples")
+    nyquist = 0.5 / float(dt.mean())
+    if not ((bands[:, 0] > 0) & (bands[:, 1] > bands[:, 0])
+            & (bands[:, 1] < nyquist)).all():
+        raise ValueError(f"bands must lie within (0, {nyquist:g}) Hz, low < high, "
+                         f"got {bands.tolist()}")
+    window = np.ones(t.size, dtype=bool)
+    if start is not None:
+        window &= t >= check_real("start", start)
+    if stop is not None:
+        window &= t < check_real("stop", stop)
+    if window.sum() < 64:
+        raise ValueError(f"the window [{start}, {stop}) holds {int(window.sum())} "
+                         "samples, fewer than 64")
+    found = []
+    for lo, hi in bands:
+        sos = butter(BAND_ORDER, [lo / nyquist, hi / nyquist], btype="bandpass",
+                     output="sos")
+        part = sosfiltfilt(sos, y)[window]
+        try:
+            decay = free_decay(t[window], part, **options)
+        except ValueError:
+            decay = None
+        # Outside its band the reading is another mode's leakage.
+        found.append(decay if decay is not None and lo <= decay.frequency <= hi
+                     else None)
+    return found

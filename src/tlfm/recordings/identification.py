@@ -78,13 +78,15 @@ DEFAULT_BOUNDS = {
     "zeta2": (0.0, 0.5), "EI1": (0.5, 10.0), "EI2": (0.05, 2.0), "Mp": (0.0, 1.0),
     "Jp": (0.0, 0.01), "gauge_gain1": (0.2, 5.0), "gauge_gain2": (0.2, 5.0),
     "current_lag1": (0.0, 0.02), "current_lag2": (0.0, 0.02),
+    "stiction1": (0.0, 5.0), "stiction2": (0.0, 1.0),
 }
 
 #: The scale of a free field whose starting value is 0 (its unit's typical
 #: size on the rig).
 SCALES = {"coulomb1": 1.0, "coulomb2": 0.1, "Jt1": 0.1, "Jh2": 1e-3, "Jr2": 1e-3,
           "zeta1": 0.01, "zeta2": 0.01, "zeta": 0.01, "Mp": 0.1, "Jp": 1e-4,
-          "current_lag1": 1e-3, "current_lag2": 1e-3, "Beq1": 1.0, "Beq2": 0.1}
+          "current_lag1": 1e-3, "current_lag2": 1e-3, "Beq1": 1.0, "Beq2": 0.1,
+          "stiction1": 1.0, "stiction2": 0.1}
 
 
 @dataclass(frozen=True)

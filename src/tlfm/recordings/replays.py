@@ -27,7 +27,8 @@ import control as ct
 
 from .._labels import HOLD_SETTLE
 from .._validation import check_positive_int, check_real
-from ..analysis.ringing import free_decay
+from ..analysis.modal import natural_frequencies
+from ..analysis.ringing import free_decay, modal_decays, ringing_bands
 from ..arm import TLFMPlant
 from ..drives import QUANSER_CURRENT_LIMIT, quanser_lumped_stage
 from ..estimation.measurement import quanser_encoder_counts
@@ -82,7 +83,11 @@ class ReplayMetrics:
         the `tlfm.free_decay` frequency [Hz] and damping ratio (None where
         the window holds too few cycles) and the residual ringing (RMS
         about the mean from `SETTLE_AFTER` after the move's end to the next
-        move) [rad].
+        move) [rad]; and under ``"modes"``, one entry per mode of the
+        arm's model (when `replay_metrics` is given ``bands``), its pass
+        ``band`` [Hz] and, for each side, the frequency and damping read in
+        it (`tlfm.analysis.ringing.modal_decays`), so that a gauge where
+        two links' modes ring is read mode by mode.
     currents : dict
         ``{channel: {"peak": (sim, meas), "at_limit": (sim, meas)}}``: the
         largest absolute current [A] and the time the command spent at the
@@ -123,6 +128,51 @@ class ReplayMetrics:
             lines.append(f"{name} peak: simulated {ps:.3f} A, measured {pm:.3f} A; "
                          f"at limit {ls:.2f} / {lm:.2f} s")
         return "\n".join(lines)
+
+    def ringing(self, channel, mode=None):
+        """The median ringing frequency [Hz] after the moves, (simulated, measured).
+
+        Over the moves after which both sides rang enough cycles to read
+        one: through the low-pass of `RINGING_CUTOFF` (``mode=None``), or
+        in the pass band of the arm's mode ``mode`` (0: link 1's, 1: link
+        2's; see ``gauges``).
+
+        Parameters
+        ----------
+        channel : str
+            A gauge, ``"gauge[0]"`` or ``"gauge[1]"``.
+        mode : int, optional
+            The mode, when the metrics read them.
+
+        Returns
+        -------
+        tuple of float
+            NaN, NaN if no move left both sides ringing enough.
+
+        Raises
+        ------
+        KeyError
+            If the metrics hold no such gauge or mode.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from tlfm.recordings import Recording, replay_metrics
+        >>> t = np.arange(0, 1, 0.002)
+        >>> rec = Recording(t, {"gauge[0]": np.zeros_like(t)})
+        >>> replay_metrics(rec, rec).ringing("gauge[0]")      # no move: nothing read
+        (nan, nan)
+        """
+        entries = self.gauges[channel]["ringing"]
+        if mode is not None:
+            entries = [r["modes"][mode] for r in entries if "modes" in r]
+        pairs = [(r["simulated"]["frequency"], r["measured"]["frequency"])
+                 for r in entries]
+        pairs = [(s, m) for s, m in pairs if s is not None and m is not None]
+        if not pairs:
+            return math.nan, math.nan
+        s, m = np.array(pairs).T
+        return float(np.median(s)), float(np.median(m))
 
     def as_dict(self):
         """The metrics as plain data (for JSON).
@@ -174,6 +224,56 @@ def _smoothed(time, y):
     return sosfiltfilt(butter(4, RINGING_CUTOFF / nyquist, output="sos"), y)
 
 
+def _modes(time, y, band, start, stop):
+    # Each mode's frequency and damping, read in its band (None: too few
+    # cycles, or too short a window).
+    try:
+        decays = modal_decays(time, y, band, start=start, stop=stop)
+    except ValueError:
+        decays = [None] * len(band)
+    return [{"frequency": None if d is None else d.frequency,
+             "damping": None if d is None else d.damping_ratio} for d in decays]
+
+
+def hold_bands(model, modes=2):
+    r"""The pass bands of the arm's ringing modes at each hold [Hz].
+
+    For a hold at hub angles :math:`	heta`, mode :math:`k` rings between
+    its frequency with the hubs clamped and with them free (a closed loop
+    holds the hubs between the two; `tlfm.analysis.natural_frequencies` at
+    the elbow angle :math:`	heta_2`); `tlfm.analysis.ringing.ringing_bands`
+    parts those intervals.
+
+    Parameters
+    ----------
+    model : TLFMModel
+        The arm.
+    modes : int, default 2
+        How many of the lowest modes (link 1's, then link 2's).
+
+    Returns
+    -------
+    callable
+        ``bands(theta) -> ndarray, shape (modes, 2)``.
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> from tlfm.recordings.replays import hold_bands
+    >>> model = tlfm.TLFMModel(tlfm.TLFMParameters.quanser_2dsfl(), n_modes=2)
+    >>> bands = hold_bands(model)((0.0, 0.2))
+    >>> bands.shape, bool(bands[0, 1] == bands[1, 0])
+    ((2, 2), True)
+    """
+    modes = check_positive_int("modes", modes)
+
+    def bands(theta):
+        ends = [natural_frequencies(model, float(theta[1]), hubs=h)[:modes]
+                for h in ("clamped", "free")]
+        return ringing_bands(np.minimum(*ends), np.maximum(*ends))
+    return bands
+
+
 def _ringing(time, y, start, stop):
     window = (time >= start) & (time < stop)
     if window.sum() < 10:
@@ -188,7 +288,7 @@ def _ringing(time, y, start, stop):
         return {"frequency": None, "damping": None, "residual": residual}
 
 
-def replay_metrics(measured, simulated, i_max=QUANSER_CURRENT_LIMIT):
+def replay_metrics(measured, simulated, i_max=QUANSER_CURRENT_LIMIT, bands=None):
     """The metrics of a simulated run against the measured one.
 
     Parameters
@@ -197,6 +297,10 @@ def replay_metrics(measured, simulated, i_max=QUANSER_CURRENT_LIMIT):
         Of the same times; the channels both hold are compared.
     i_max : pair of float, default (0.94, 1.2)
         The drives' current limits [A] (for the time at the limit).
+    bands : callable, optional
+        ``bands(theta)``: the pass bands [Hz] of the arm's modes at a hold
+        at hub angles ``theta`` (`hold_bands`); with it each gauge's
+        ringing is also read mode by mode (``"modes"``).
 
     Returns
     -------
@@ -246,9 +350,21 @@ def replay_metrics(measured, simulated, i_max=QUANSER_CURRENT_LIMIT):
         for m in moves:
             until = min(s for s in starts if s > m.start)
             opens = m.stop + SETTLE_AFTER
-            ringing.append({"after": m.stop,
-                            "simulated": _ringing(time, simulated[c], opens, until),
-                            "measured": _ringing(time, measured[c], opens, until)})
+            entry = {"after": m.stop,
+                     "simulated": _ringing(time, simulated[c], opens, until),
+                     "measured": _ringing(time, measured[c], opens, until)}
+            if bands is not None:
+                k = min(int(np.searchsorted(time, m.stop)), time.size - 1)
+                band = bands([measured[f"theta_ref[{i}]" if f"theta_ref[{i}]" in
+                                       measured.channels else f"theta[{i}]"][k]
+                              for i in (0, 1)])
+                sides = {side: _modes(time, rec[c], band, opens, until)
+                         for side, rec in (("simulated", simulated), ("measured", measured))}
+                entry["modes"] = [{"band": [float(lo), float(hi)],
+                                   "simulated": sides["simulated"][j],
+                                   "measured": sides["measured"][j]}
+                                  for j, (lo, hi) in enumerate(band)]
+            ringing.append(entry)
         gauges[c] = {"peak": (float(np.abs(simulated[c]).max()),
                               float(np.abs(measured[c]).max())),
                      "ringing": ringing}
@@ -455,7 +571,7 @@ def replay(recording, controller, params=None, *, n_modes=2, mode_shapes="clampe
                                  for c in names},
                           source=f"replay of {recording.name or 'a recording'}",
                           notes="simulated by tlfm.replay")
-    metrics = replay_metrics(measured, simulated, i_max)
+    metrics = replay_metrics(measured, simulated, i_max, bands=hold_bands(loop.plant.model))
     return Replay(measured, simulated, metrics, response, loop)
 
 
