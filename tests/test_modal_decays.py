@@ -32,10 +32,10 @@ def _filter(band):
 
 
 def test_bands_part_the_intervals_with_margins():
-    bands = ringing_bands([1.8, 4.1], [3.3, 6.9])
-    gap = np.sqrt(4.1 / 3.3)
-    np.testing.assert_allclose(bands, [[1.8 / gap, np.sqrt(3.3 * 4.1)],
-                                       [np.sqrt(3.3 * 4.1), 6.9 * gap]], rtol=1e-15)
+    bands = ringing_bands([1.8, 4.1, 9.8], [3.3, 6.9, 10.7])
+    np.testing.assert_allclose(bands, [[0.9, np.sqrt(3.3 * 4.1)],
+                                       [np.sqrt(3.3 * 4.1), np.sqrt(6.9 * 9.8)],
+                                       [np.sqrt(6.9 * 9.8), 21.4]], rtol=1e-15)
     with pytest.raises(ValueError, match="apart"):
         ringing_bands([1.8, 3.0], [3.3, 6.9])
 
@@ -48,7 +48,7 @@ def test_two_modes_read_apart_match_their_frequencies_and_dampings():
     eps / (pi N); the decrement, by eps / N of delta = 2 pi zeta).  The
     single reading of the mixed signal (`free_decay`) misses link 2's mode."""
     (y1, fd1), (y2, fd2) = (_mode(*m) for m in MODES)
-    bands = ringing_bands([1.8, 4.1], [3.3, 6.9])
+    bands = ringing_bands([1.8, 4.1, 9.8], [3.3, 6.9, 10.7])[:2]
     start = 3.0
     decays = modal_decays(T, y1 + y2, bands, start=start, stop=9.0)
     for k, (decay, fd, (f, zeta, amplitude, _)) in enumerate(
@@ -79,7 +79,8 @@ def test_a_band_without_its_mode_reads_none():
     """Only link 1's mode rings: link 2's band holds its leakage alone, at
     1.9 Hz, outside the band: not read as a mode."""
     y1, fd1 = _mode(*MODES[0])
-    one, two = modal_decays(T, y1, ringing_bands([1.8, 4.1], [3.3, 6.9]), start=3.0)
+    bands = ringing_bands([1.8, 4.1, 9.8], [3.3, 6.9, 10.7])[:2]
+    one, two = modal_decays(T, y1, bands, start=3.0)
     assert two is None
     assert one.frequency == pytest.approx(fd1, rel=1e-3)
 

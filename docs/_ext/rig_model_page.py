@@ -77,19 +77,21 @@ def _unit(text):
     return {"-": "–", "ohm": "Ω"}.get(text, text.replace("^2", "²"))
 
 
+#: The mode each gauge's ringing is read in (`tlfm.recordings.ReplayMetrics.
+#: ringing`): gauge 1 sees link 1's mode almost alone and is read through
+#: the low-pass (None); gauge 2 sees link 1's mode beside its own link's, and
+#: is read in the band of link 2's mode (1).
+RINGING_MODE = {"gauge[0]": None, "gauge[1]": 1}
+
+
 def ringing(metrics, channel):
     """The median ringing frequency [Hz] after the moves, (simulated, measured).
 
-    Over the moves after which both rang enough cycles to read one
-    (`tlfm.free_decay`); NaN, NaN if none did.
+    Of the gauge's own link's mode (`RINGING_MODE`), over the moves after
+    which both rang enough cycles to read one (`tlfm.free_decay`); NaN,
+    NaN if none did.
     """
-    pairs = [(r["simulated"]["frequency"], r["measured"]["frequency"])
-             for r in metrics.gauges[channel]["ringing"]]
-    pairs = [(s, m) for s, m in pairs if s is not None and m is not None]
-    if not pairs:
-        return math.nan, math.nan
-    s, m = np.array(pairs).T
-    return float(np.median(s)), float(np.median(m))
+    return metrics.ringing(channel, RINGING_MODE[channel])
 
 
 def _run(call):
@@ -363,18 +365,39 @@ def _hub_holds(found):
     if worse:
         hub1[-1] += (f": on {_and(worse)} Quanser's lumped model, which has no "
                      "friction but its viscous damping, follows hub 1 better")
+    sticking = [u for u, f in found.items() if "stiction1" in f["free"]]
+    if sticking:
+        farther = [u for u, f in found.items() if f["holds"] and u in sticking
+                   and np.abs(np.array(f["holds"])[:, 0]).mean()
+                   > np.abs(np.array(f["holds"])[:, 1]).mean()]
+        levels = [f"{num(found[u]['params'].stiction1, 2)} N m breakaway against "
+                  f"{num(found[u]['params'].coulomb1, 2)} N m Coulomb on {u}"
+                  for u in sticking]
+        why = ("Its friction is viscous, Coulomb and breakaway (fitted "
+               + _and(levels) + "), and a hub so braked stops where its torque "
+               "first falls below the breakaway level"
+               + (f"; on {_and(farther)} the fitted hub stops farther from its "
+                  "reference than the rig's" if farther else "")
+               + ": where the rig's hub stops is not set by the friction's levels "
+               "alone, as a backlash or a friction that depends on more than the "
+               "joint's rate would make it, and the model has neither.")
+    else:
+        why = ("Its friction is viscous and Coulomb, and a hub so braked stops "
+               "where its torque falls below the Coulomb level; the rig's hub stops "
+               "elsewhere, as a stiction above the Coulomb friction, or a backlash, "
+               "would make it, and the fitted reading has neither.")
     return ("**Hub 1 where it stops.**  Between moves " + "; ".join(parts)
-            + f": the model misses a hold by up to {_deg(worst)}.  Its friction is "
-            "viscous and Coulomb, and a hub so braked stops where its torque falls "
-            "below the Coulomb level; the rig's hub stops elsewhere, as a stiction "
-            "above the Coulomb friction, or a backlash, would make it, and the model "
-            "has neither.  Hub 1's ratio fitted / lumped is " + _and(hub1) + ".")
+            + f": the model misses a hold by up to {_deg(worst)}.  " + why
+            + "  Hub 1's ratio fitted / lumped is " + _and(hub1) + ".")
 
 
 def _read(metrics, channel, which):
     """The ringing frequencies [Hz] read after the moves, of one side."""
-    return [r[which]["frequency"] for r in metrics.gauges[channel]["ringing"]
-            if r[which]["frequency"] is not None]
+    entries = metrics.gauges[channel]["ringing"]
+    mode = RINGING_MODE[channel]
+    if mode is not None:
+        entries = [r["modes"][mode] for r in entries if "modes" in r]
+    return [r[which]["frequency"] for r in entries if r[which]["frequency"] is not None]
 
 
 def _ringing_bullet(found, c):

@@ -362,9 +362,11 @@ def ringing_bands(low, high):
     between its frequency with the hubs clamped and with them free (a
     closed loop holds the hubs between the two; `tlfm.analysis.
     natural_frequencies`).  The bands meet at the geometric mean of
-    neighbouring intervals, :math:`\sqrt{h_k l_{k+1}}`, and reach as far
-    beyond the outer intervals as the narrowest gap between two of them,
-    so that every interval sits inside its band with a margin on each side.
+    neighbouring intervals, :math:`\sqrt{h_k l_{k+1}}`, and reach an octave
+    beyond the outer intervals (:math:`l_0/2`, :math:`2 h_{m-1}`): a mode
+    that rings a little outside its interval stays inside its band.  Give
+    one mode more than the bands wanted (the next one up) and drop the last
+    band, so that the top band ends below that mode.
 
     Parameters
     ----------
@@ -386,8 +388,8 @@ def ringing_bands(low, high):
     --------
     >>> from tlfm.analysis.ringing import ringing_bands
     >>> ringing_bands([1.8, 4.1], [3.3, 6.9]).round(2)
-    array([[1.61, 3.68],
-           [3.68, 7.69]])
+    array([[ 0.9 ,  3.68],
+           [ 3.68, 13.8 ]])
     """
     low = as_float_array("low", low)
     high = as_float_array("high", high)
@@ -398,9 +400,7 @@ def ringing_bands(low, high):
         raise ValueError(f"the modes' intervals must be positive, ascending and apart, "
                          f"got low={low.tolist()}, high={high.tolist()}")
     edges = np.sqrt(high[:-1] * low[1:])
-    margin = float(np.sqrt((low[1:] / high[:-1]).min())) if low.size > 1 else 2.0
-    return np.column_stack([np.r_[low[0] / margin, edges],
-                            np.r_[edges, high[-1] * margin]])
+    return np.column_stack([np.r_[low[0] / 2, edges], np.r_[edges, 2 * high[-1]]])
 
 
 #: Order of the Butterworth band-pass of `modal_decays` (each direction):

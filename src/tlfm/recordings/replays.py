@@ -268,9 +268,9 @@ def hold_bands(model, modes=2):
     modes = check_positive_int("modes", modes)
 
     def bands(theta):
-        ends = [natural_frequencies(model, float(theta[1]), hubs=h)[:modes]
+        ends = [natural_frequencies(model, float(theta[1]), hubs=h)[:modes + 1]
                 for h in ("clamped", "free")]
-        return ringing_bands(np.minimum(*ends), np.maximum(*ends))
+        return ringing_bands(np.minimum(*ends), np.maximum(*ends))[:modes]
     return bands
 
 
