@@ -93,3 +93,25 @@ def test_bad_arguments_are_refused(kwargs, match):
     args.update(kwargs)
     with pytest.raises(ValueError, match=match):
         modal_decays(T, np.sin(T), **args)
+
+
+def test_hold_bands_hold_each_mode_between_clamped_and_free_hubs():
+    """The bands of the rig's model at a hold: each of the two lowest modes'
+    frequencies with the hubs clamped and free (solved here, scipy's
+    generalized eigenproblem of K and N) inside its band, the top band
+    below the third mode."""
+    from scipy.linalg import eigh
+    from tlfm.analysis.modal import equilibrium_coordinates
+    from tlfm.recordings import hold_bands
+    model = tlfm.TLFMModel(tlfm.TLFMParameters.quanser_2dsfl(), n_modes=2)
+    theta2 = 0.17
+    bands = hold_bands(model)((0.3, theta2))
+    N = model.mass_matrix(equilibrium_coordinates(model, theta2))
+    K = model.stiffness_matrix()
+    clamped = np.sqrt(eigh(K[2:, 2:], N[2:, 2:], eigvals_only=True)) / (2 * np.pi)
+    w2 = eigh(K, N, eigvals_only=True)[2:]
+    free = np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi)
+    for k in range(2):
+        for f in (clamped[k], free[k]):
+            assert bands[k, 0] < f < bands[k, 1]
+    assert bands[1, 1] < min(clamped[2], free[2])

@@ -396,7 +396,7 @@ def _read(metrics, channel, which):
     entries = metrics.gauges[channel]["ringing"]
     mode = RINGING_MODE[channel]
     if mode is not None:
-        entries = [r["modes"][mode] for r in entries if "modes" in r]
+        entries = [r["modes"][mode] for r in entries if len(r.get("modes", ())) > mode]
     return [r[which]["frequency"] for r in entries if r[which]["frequency"] is not None]
 
 

@@ -114,8 +114,8 @@ from .files import load
 from .recording import FORMAT, Move, Recording
 from .identification import (DEFAULT_BOUNDS, DEFAULT_FREE, FIT_CHANNELS, Identification,
                        identify)
-from .replays import (SETTLE_AFTER, Replay, ReplayMetrics, replay, replay_lumped,
-                      replay_metrics)
+from .replays import (SETTLE_AFTER, Replay, ReplayMetrics, hold_bands, replay,
+                      replay_lumped, replay_metrics)
 
 __all__ = [
     "Recording",
@@ -144,6 +144,7 @@ __all__ = [
     "replay_metrics",
     "replay_lumped",
     "SETTLE_AFTER",
+    "hold_bands",
     "identify",
     "Identification",
     "DEFAULT_FREE",

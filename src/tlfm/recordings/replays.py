@@ -37,7 +37,8 @@ from ..metrics import settling_time
 from ..parameters import TLFMParameters
 from .recording import CHANNELS, Recording
 
-__all__ = ["replay", "Replay", "ReplayMetrics", "SETTLE_AFTER", "replay_metrics"]
+__all__ = ["replay", "Replay", "ReplayMetrics", "SETTLE_AFTER", "replay_metrics",
+           "hold_bands"]
 
 #: How long after a move's end its settling is judged, and from when its
 #: residual ringing is measured [s] (the rig study's `HOLD_SETTLE`).
@@ -165,7 +166,7 @@ class ReplayMetrics:
         """
         entries = self.gauges[channel]["ringing"]
         if mode is not None:
-            entries = [r["modes"][mode] for r in entries if "modes" in r]
+            entries = [r["modes"][mode] for r in entries if len(r.get("modes", ())) > mode]
         pairs = [(r["simulated"]["frequency"], r["measured"]["frequency"])
                  for r in entries]
         pairs = [(s, m) for s, m in pairs if s is not None and m is not None]
@@ -254,7 +255,8 @@ def hold_bands(model, modes=2):
     Returns
     -------
     callable
-        ``bands(theta) -> ndarray, shape (modes, 2)``.
+        ``bands(theta) -> ndarray, shape (modes, 2)``, or None where two
+        modes' intervals overlap (no band then parts them).
 
     Examples
     --------
@@ -270,7 +272,10 @@ def hold_bands(model, modes=2):
     def bands(theta):
         ends = [natural_frequencies(model, float(theta[1]), hubs=h)[:modes + 1]
                 for h in ("clamped", "free")]
-        return ringing_bands(np.minimum(*ends), np.maximum(*ends))[:modes]
+        try:
+            return ringing_bands(np.minimum(*ends), np.maximum(*ends))[:modes]
+        except ValueError:              # the modes' intervals overlap
+            return None
     return bands
 
 
@@ -353,11 +358,13 @@ def replay_metrics(measured, simulated, i_max=QUANSER_CURRENT_LIMIT, bands=None)
             entry = {"after": m.stop,
                      "simulated": _ringing(time, simulated[c], opens, until),
                      "measured": _ringing(time, measured[c], opens, until)}
+            band = None
             if bands is not None:
                 k = min(int(np.searchsorted(time, m.stop)), time.size - 1)
                 band = bands([measured[f"theta_ref[{i}]" if f"theta_ref[{i}]" in
                                        measured.channels else f"theta[{i}]"][k]
                               for i in (0, 1)])
+            if band is not None:
                 sides = {side: _modes(time, rec[c], band, opens, until)
                          for side, rec in (("simulated", simulated), ("measured", measured))}
                 entry["modes"] = [{"band": [float(lo), float(hi)],
