@@ -88,8 +88,11 @@ def test_every_signal_is_reachable_by_name():
 def test_mismatched_blocks_raise():
     plant = tlfm.plant(n_modes=3)
     ctrl = tlfm.backstepping_controller(n_modes=2)
-    with pytest.raises(ValueError, match="n_modes=2 but the plant has n_modes=3"):
-        tlfm.closed_loop(plant, ctrl, tlfm.paper_trajectory())
+    # A law without a model on another number of modes: names alone would
+    # connect link 1's third mode where it expects link 2's first.
+    with pytest.raises(ValueError, match="reads n_modes=2 per link but the plant "
+                                         "has n_modes=3"):
+        tlfm.closed_loop(plant, tlfm.pd_controller(n_modes=2), tlfm.paper_trajectory())
     reads_speed = ct.nlsys(None, lambda t, x, u, p: np.zeros(2), inputs=["speed"],
                            outputs=["tau[0]", "tau[1]"])
     with pytest.raises(ValueError, match=r"controller inputs \['speed'\] are not plant"):

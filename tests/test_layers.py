@@ -27,7 +27,7 @@ LAYERS = {
     "tlfm.parameters": 1, "tlfm.modes": 1, "tlfm._dynamics": 1, "tlfm._kinematics": 1,
     "tlfm._rest": 1, "tlfm._energy": 1,
     "tlfm.model": 1, "tlfm.uncertainty": 1,
-    "tlfm.arm": 2, "tlfm.drives": 2, "tlfm.trajectories": 2, "tlfm.signals": 2,
+    "tlfm.arm": 2, "tlfm.projection": 2, "tlfm.drives": 2, "tlfm.trajectories": 2, "tlfm.signals": 2,
     "tlfm.sampling": 2, "tlfm.shapers": 2, "tlfm.references": 2,
     "tlfm.controllers": 3,
     "tlfm.analysis": 4,

@@ -59,7 +59,7 @@ EXCLUDED_MODULES = ("tlfm.cli", "tlfm.__main__")
 #: of the prefixes, then their names.  Names listed here that do not exist
 #: (yet, or any more) are ignored.
 GROUPS = (
-    ("Model", ("tlfm.parameters", "tlfm.modes", "tlfm.model", "tlfm.arm",
+    ("Model", ("tlfm.parameters", "tlfm.modes", "tlfm.model", "tlfm.projection", "tlfm.arm",
                "tlfm.drives", "tlfm.uncertainty")),
     ("Control", ("tlfm.controllers", "tlfm.trajectories", "tlfm.references",
                  "tlfm.shapers", "tlfm.signals",

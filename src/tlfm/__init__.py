@@ -42,6 +42,7 @@ from .drives import (current_drive, drive_limits, driven_plant, joint_drives,
 from .estimation import KalmanEstimator, Sensors, kalman_estimator, quanser_sensors, sensors
 from .model import TLFMModel
 from .modes import ModeShapes, mode_shapes
+from .projection import modal_projection, state_projection
 from .loops import (
     FusedClosedLoop,
     NumpyPathWarning,
@@ -164,6 +165,8 @@ __all__ = [
     "measurement_noise",
     "modal_analysis",
     "mode_shapes",
+    "modal_projection",
+    "state_projection",
     "model_uncertainty",
     "monte_carlo",
     "observability",

@@ -15,16 +15,19 @@ import numpy as np
 from . import jit
 from .laws import commanded, torque
 from .model import accelerations, scratch_size, terms
-from .pack import contiguous
+from .pack import contiguous, mat
 from .signals import disturbance, reference
 
 __all__ = ["LoopKernel", "rhs", "LOOP_RECORD"]
 
 #: A loop record: the handles of the plant's model record, the law's, the
 #: reference's and the disturbance's records, then 1 if the law's nominal
-#: model is the plant's (``shared``) and 1 if the loop uses the law's
-#: commanded accelerations (``tlfm.loops.bridge.pack_loop`` writes it).
-LOOP_RECORD = ("plant", "law", "reference", "disturbance", "shared", "commanded")
+#: model is the plant's (``shared``), 1 if the loop uses the law's
+#: commanded accelerations, and the handle of the projection of the plant's
+#: state onto the law's model (``tlfm.modal_projection``; -1: the law reads
+#: the plant's state as it is) (``tlfm.loops.bridge.pack_loop`` writes it).
+LOOP_RECORD = ("plant", "law", "reference", "disturbance", "shared", "commanded",
+               "projection")
 
 
 @jit
@@ -33,6 +36,7 @@ def rhs(F, I, rec, t, x, u, out, w):
     not positive definite.  ``w``: scratch of `scratch_size` (nq)."""
     plant, law, traj, dist = I[rec], I[rec + 1], I[rec + 2], I[rec + 3]
     shared, use_commanded = I[rec + 4] != 0, I[rec + 5] != 0
+    proj = I[rec + 6]
     nq = I[plant]
     nn = nq * nq
     N = w[:nn].reshape((nq, nq))
@@ -61,6 +65,20 @@ def rhs(F, I, rec, t, x, u, out, w):
         return True
     if shared:
         ok = torque(F, I, law, x, ref, N, g, True, tau, rest)
+    elif proj >= 0:
+        # The law reads the arm's state in its own model: xd = P x.
+        P = mat(F, I, proj)
+        nd = P.shape[0] // 2
+        xd = rest[:2 * nd]
+        for i in range(2 * nd):
+            s = 0.0
+            for j in range(x.size):
+                s += P[i, j] * x[j]
+            xd[i] = s
+        tail = rest[2 * nd:]
+        N2 = tail[:nd * nd].reshape((nd, nd))
+        g2 = tail[nd * nd:nd * nd + nd]
+        ok = torque(F, I, law, xd, ref, N2, g2, False, tau, tail[nd * nd + nd:])
     else:
         N2 = rest[:nn].reshape((nq, nq))
         g2 = rest[nn:nn + nq]

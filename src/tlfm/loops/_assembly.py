@@ -13,10 +13,20 @@ from __future__ import annotations
 
 import control as ct
 
-from .._names import REFERENCE_SIGNALS, indexed
+from .._names import REFERENCE_SIGNALS, indexed, state_names
+from ..model import TLFMModel
+from ..projection import modal_projection, state_projection
 
-__all__ = ["check_system", "check_tracking_ports", "loop_output_names",
-           "wire"]
+__all__ = [
+    "check_controller_states",
+    "check_system",
+    "check_tracking_ports",
+    "design_of",
+    "loop_output_names",
+    "loop_projection",
+    "projection_block",
+    "wire",
+]
 
 
 def check_system(role, sys, required=True):
@@ -41,13 +51,93 @@ def check_tracking_ports(controller, trajectory, disturbance):
                          f"{disturbance.output_labels}")
 
 
+def design_of(plant, controller, design_model=None):
+    """The model whose coordinates a state-feedback controller reads.
+
+    ``design_model`` if given, else the law's nominal model
+    (``controller.law.model``); None when that is absent or uses the
+    plant's own basis (the controller then reads the plant's state by
+    name, as it is).  A controller on another model reads the arm through
+    `tlfm.modal_projection` (by link and mode).
+
+    Raises
+    ------
+    TypeError
+        If ``design_model`` is not a `TLFMModel`.
+    ValueError
+        If ``design_model`` is not the basis of the law's own model, the
+        plant has no model to project, or a `tlfm.TrackingController`
+        reads another number of modes than the plant without a model that
+        says which.
+    """
+    law_model = getattr(getattr(controller, "law", None), "model", None)
+    if design_model is not None:
+        if not isinstance(design_model, TLFMModel):
+            raise TypeError("design_model must be a TLFMModel or None, got "
+                            f"{design_model!r}")
+        if law_model is not None and not law_model.same_basis(design_model):
+            raise ValueError(f"design_model={design_model!r} is not the basis of "
+                             f"the controller's own model {law_model!r}")
+    else:
+        design_model = law_model
+    plant_model = getattr(plant, "model", None)
+    n_read = getattr(controller, "n_modes", None)
+    if design_model is None:
+        if (plant_model is not None and n_read is not None
+                and n_read != plant_model.n_modes):
+            # Names alone would connect: delta[0..3] of a 2-mode controller
+            # exist on a 4-mode plant, but mean other coordinates there.
+            raise ValueError(
+                f"the controller reads n_modes={n_read} per link but the plant "
+                f"has n_modes={plant_model.n_modes}, and its law has no model "
+                "to project the arm onto; give design_model=")
+        return None
+    if n_read is not None and n_read != design_model.n_modes:
+        raise ValueError(f"the controller reads n_modes={n_read} per link, but "
+                         f"its design model has n_modes={design_model.n_modes}")
+    if plant_model is None:
+        if design_model is not law_model:
+            raise ValueError("design_model= needs a plant with a TLFMModel "
+                             f"(a tlfm.plant) to project, got {plant!r}")
+        return None
+    if design_model.same_basis(plant_model):
+        return None
+    return design_model
+
+
+def projection_block(plant, design, name):
+    """The static block from the plant's state to the design's, or None."""
+    if design is None:
+        return None
+    return state_projection(plant.model, design, name=name)
+
+
+def check_controller_states(controller, design, plant_states, what="plant state"):
+    """ValueError unless the controller reads the reference and a full state.
+
+    The state is the design model's when ``design`` is given, else
+    ``plant_states``.
+    """
+    states = plant_states if design is None else state_names(design.n_modes)
+    wanted = REFERENCE_SIGNALS + list(states)
+    if list(controller.input_labels) != wanted:
+        source = what if design is None else f"state of its design model {design!r}"
+        raise ValueError(f"controller inputs must be the reference and the {source}: "
+                         f"{wanted}, got {controller.input_labels}")
+
+
+def loop_projection(plant, design):
+    """`tlfm.modal_projection` of the plant's model onto ``design``, or None."""
+    return None if design is None else modal_projection(plant.model, design)
+
+
 def loop_output_names(blocks):
     """Every block's output names, block by block (None entries skipped)."""
     return [s for sys in blocks if sys is not None for s in sys.output_labels]
 
 
 def wire(blocks, connections, plant_name, controller, tau_d, name, states,
-         dt=None):
+         dt=None, hidden=()):
     """`control.interconnect` of a tracking loop.
 
     Parameters
@@ -71,6 +161,9 @@ def wire(blocks, connections, plant_name, controller, tau_d, name, states,
         State names of the interconnection.
     dt : float, optional
         Timebase of a sampled loop.
+    hidden : sequence of control.InputOutputSystem, optional
+        Static blocks wired in but not among the loop's outputs (the
+        projection of the arm's state onto a controller's model).
     """
     connections = list(connections)
     for i in range(2):
@@ -83,7 +176,7 @@ def wire(blocks, connections, plant_name, controller, tau_d, name, states,
         inputs = indexed("tau_d", 2)
     outlist = [f"{sys.name}.{s}" for sys in blocks for s in sys.output_labels]
     kwargs = {} if dt is None else {"dt": dt}
-    return ct.interconnect(blocks, connections=connections, inplist=inplist,
+    return ct.interconnect(list(blocks) + list(hidden), connections=connections, inplist=inplist,
                            inputs=inputs, outlist=outlist,
                            outputs=loop_output_names(blocks), states=states,
                            name=name, **kwargs)

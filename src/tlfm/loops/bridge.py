@@ -213,10 +213,20 @@ def pack_loop(pack, loop, model, law, shared):
     Returns
     -------
     int or None
-        The record of `tlfm._compiled.loop.LOOP_RECORD`; None if a block
-        has no kernel (the loop then runs on the numpy path).
+        The record of `tlfm._compiled.loop.LOOP_RECORD` (with the loop's
+        ``projection`` onto the law's model, if any); None if a block has
+        no kernel, or the law's model has more coordinates than the arm
+        (said by a `NumpyPathWarning`): the loop then runs on the numpy
+        path.
     """
     if loop.noise is not None:
+        return None
+    projection = getattr(loop, "projection", None)
+    if projection is not None and projection.shape[0] > projection.shape[1]:
+        # The kernels' scratch is sized by the plant's coordinates.
+        warnings.warn("a controller on more modes than the arm: its loop runs on "
+                      "the numpy path (correct, several times slower)",
+                      NumpyPathWarning, stacklevel=3)
         return None
     law_rec = law_record(pack, law)
     if law_rec is None:
@@ -229,8 +239,9 @@ def pack_loop(pack, loop, model, law, shared):
     dist_rec = pack_disturbance(pack, signal)
     if traj_rec is None or dist_rec is None:
         return None
+    proj_rec = -1 if projection is None else pack.array(projection)
     return pack.record([model.pack_kernel(pack), law_rec, traj_rec, dist_rec,
-                        int(shared), int(use_commanded)])
+                        int(shared), int(use_commanded), proj_rec])
 
 
 def event_record(pack, event):

@@ -52,13 +52,14 @@ from ..arm import ExplicitStepWatch, TLFMPlant
 from ..controllers.base import TrackingController
 from ..signals import DisturbanceBlock, NoiseBlock
 from ..trajectories import TrajectoryBlock
-from ._assembly import loop_output_names
+from ._assembly import loop_output_names, loop_projection
 from .bridge import loop_kernel
 
 __all__ = ["FusedClosedLoop", "unfusable_reason"]
 
 
-def unfusable_reason(plant, controller, trajectory, disturbance=None, noise=None):
+def unfusable_reason(plant, controller, trajectory, disturbance=None, noise=None,
+                     *, design_model=None):
     """Why a loop of these blocks cannot be fused, or None if it can.
 
     Parameters
@@ -67,6 +68,10 @@ def unfusable_reason(plant, controller, trajectory, disturbance=None, noise=None
         The loop's blocks.
     disturbance, noise : control.InputOutputSystem, optional
         Its disturbance and measurement-noise blocks, if any.
+    design_model : TLFMModel, optional
+        The model whose coordinates the controller reads when it is not the
+        plant's (`tlfm.closed_loop`); the fused loop projects the arm's
+        state onto it (`tlfm.modal_projection`).
 
     Returns
     -------
@@ -91,9 +96,10 @@ def unfusable_reason(plant, controller, trajectory, disturbance=None, noise=None
         return "the controller is not a tlfm.TrackingController"
     if not controller.default_ports:
         return "the controller's ports are renamed"
-    if controller.n_modes != plant.n_modes:
+    read = plant.n_modes if design_model is None else design_model.n_modes
+    if controller.n_modes != read:
         return (f"the controller reads {controller.n_modes} modes per link, the "
-                f"plant has {plant.n_modes}")
+                f"{'plant' if design_model is None else 'design model'} has {read}")
     if not isinstance(trajectory, TrajectoryBlock):
         return "the trajectory is not a tlfm TrajectoryBlock"
     if disturbance is not None and not isinstance(disturbance, DisturbanceBlock):
@@ -111,7 +117,9 @@ class FusedClosedLoop(CheckedParams, DirectEvaluation, NonlinearIOSystem):
     """The loop of `closed_loop` as one system (same ports as the interconnect).
 
     Built by `closed_loop` for blocks that provide the fast path (see the
-    module notes).  When the law's nominal model is equivalent to the
+    module notes).  A controller on another model than the plant's
+    (``design_model``) reads ``projection @ x``, the arm's state in that
+    model's coordinates (`tlfm.modal_projection`).  When the law's nominal model is equivalent to the
     plant's (`tlfm.TLFMModel.equivalent`) and reads the true state (no noise),
     the loop passes the plant's ``terms = (N, g)`` to the law and, for an
     exact computed-torque law (``commanded_accelerations``), takes the
@@ -131,11 +139,20 @@ class FusedClosedLoop(CheckedParams, DirectEvaluation, NonlinearIOSystem):
         Noise on signals the controller reads.
     name : str
         System name.
+    design_model : TLFMModel or None, default None
+        The model whose coordinates the controller reads, if not the
+        plant's (see `closed_loop`).
 
     Attributes
     ----------
     plant, controller, trajectory, disturbance, noise
         The blocks it was built from.
+    design_model : TLFMModel or None
+        The controller's model when it differs from the plant's basis.
+    projection : ndarray or None
+        ``modal_projection(plant.model, design_model)``, shape
+        (2 nq_design, 2 nq_plant); None when the controller reads the
+        plant's own coordinates.
     progress : callable or None
         If set, called as ``progress(t)`` with the solver's time, at most
         every 1 % of ``progress_span`` seconds; for progress bars.
@@ -160,8 +177,11 @@ class FusedClosedLoop(CheckedParams, DirectEvaluation, NonlinearIOSystem):
     True
     """
 
-    def __init__(self, plant, controller, trajectory, disturbance, noise, name):
+    def __init__(self, plant, controller, trajectory, disturbance, noise, name,
+                 design_model=None):
         self.plant, self.controller = plant, controller
+        self.design_model = design_model
+        self.projection = loop_projection(plant, design_model)
         self.trajectory, self.disturbance, self.noise = trajectory, disturbance, noise
         self.progress, self.progress_span, self._next_report = None, 1.0, 0.0
         self._reference = trajectory.trajectory.at
@@ -195,8 +215,8 @@ class FusedClosedLoop(CheckedParams, DirectEvaluation, NonlinearIOSystem):
         last_model, last_law, shared = self._last
         if model is not last_model or law is not last_law:
             nominal = law.model
-            shared = (self._noisy is None and nominal is not None
-                      and model.equivalent(nominal))
+            shared = (self._noisy is None and self.projection is None
+                      and nominal is not None and model.equivalent(nominal))
             self._last = (model, law, shared)
         return model, law, shared
 
@@ -220,13 +240,15 @@ class FusedClosedLoop(CheckedParams, DirectEvaluation, NonlinearIOSystem):
 
     def _measured(self, x, noise):
         # The state the controller reads: x with the noise on its signals
-        # (one state or a batch, with the noise at the same times).
-        if noise is None:
-            return x
-        xm = x.copy()
-        k, j = self._noisy
-        xm[..., k] += noise[..., j]
-        return xm
+        # (one state or a batch, with the noise at the same times), in the
+        # controller's model.
+        if noise is not None:
+            x = x.copy()
+            k, j = self._noisy
+            x[..., k] += noise[..., j]
+        if self.projection is not None:
+            x = x @ self.projection.T
+        return x
 
     def _noise_at(self, t):
         return None if self.noise is None else self.noise.noise.at(t)

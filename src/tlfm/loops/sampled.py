@@ -37,12 +37,13 @@ from control import NonlinearIOSystem
 
 from .. import _compiled
 from .._compat import CheckedParams, DirectEvaluation
-from .._names import REFERENCE_SIGNALS, indexed
+from .._names import REFERENCE_SIGNALS, indexed, state_names
 from .._validation import as_float_array, check_positive_int, check_real
 from ..drives import JointDrives
 from ..estimation import KalmanEstimator, Sensors
 from ..sampling import rk4_substeps, sampled
-from ._assembly import check_tracking_ports, loop_output_names, wire
+from ._assembly import (check_controller_states, check_tracking_ports, design_of,
+                        loop_output_names, loop_projection, projection_block, wire)
 from .stepping import ArmStepper
 from .fused import unfusable_reason
 
@@ -85,11 +86,14 @@ def arm_substeps(model, dt):
     return rk4_substeps(dt, model.rest_spectral_radius())
 
 
-def _check_blocks(plant, controller, trajectory, estimator, sensors, disturbance):
+def _check_blocks(plant, controller, trajectory, estimator, sensors, disturbance,
+                  design_model=None):
+    """The checks of both loops; the controller's model if it is not the plant's."""
     if not isinstance(plant, ct.NonlinearIOSystem) or plant.isdtime(strict=True):
         raise TypeError(f"plant must be a continuous python-control system, got "
                         f"{plant!r}")
     states = list(plant.state_labels)
+    design = None
     if estimator is not None:
         if not isinstance(estimator, KalmanEstimator):
             raise TypeError("estimator must come from tlfm.kalman_estimator, "
@@ -105,11 +109,22 @@ def _check_blocks(plant, controller, trajectory, estimator, sensors, disturbance
         if not math.isclose(estimator.dt, sensors.dt, rel_tol=1e-12):
             raise ValueError(f"estimator dt={estimator.dt} differs from sensors "
                              f"dt={sensors.dt}")
-    wanted = REFERENCE_SIGNALS + states
-    if list(controller.input_labels) != wanted:
-        raise ValueError(f"controller inputs must be {wanted}, got "
-                         f"{controller.input_labels}")
+        # The law reads the filter's estimate, in the filter's model: the
+        # sensors read the arm (the truth), which may have other modes.
+        law_model = getattr(getattr(controller, "law", None), "model", None)
+        if law_model is not None and not law_model.same_basis(estimator.model):
+            raise ValueError(f"the controller's model {law_model!r} is not in the "
+                             f"basis of the estimator's model {estimator.model!r}")
+        wanted = REFERENCE_SIGNALS + state_names(estimator.model.n_modes)
+        if list(controller.input_labels) != wanted:
+            raise ValueError(f"controller inputs must be the reference and the "
+                             f"estimator's state: {wanted}, got "
+                             f"{controller.input_labels}")
+    else:
+        design = design_of(plant, controller, design_model)
+        check_controller_states(controller, design, states)
     check_tracking_ports(controller, trajectory, disturbance)
+    return design
 
 
 def _check_drive(drive):
@@ -133,14 +148,21 @@ def _disturbed_plant(plant, disturbance):
 
 
 def _interconnect(plant, controller, trajectory, estimator, sensors, dt,
-                  substeps, disturbance, name):
+                  substeps, disturbance, name, design=None):
     arm_c = plant if disturbance is None else _disturbed_plant(plant, disturbance)
     arm = sampled(arm_c, dt, substeps, name="arm")
     ctrl = sampled(controller, dt, name="controller")
     traj = sampled(trajectory, dt, name="trajectory")
     states = list(plant.state_labels)
     conn = [[f"controller.{s}", f"trajectory.{s}"] for s in REFERENCE_SIGNALS]
-    if estimator is None:
+    projection = projection_block(plant, design, "controller_projection")
+    if estimator is None and projection is not None:
+        # The arm's state read in the controller's model.
+        blocks = [arm, ctrl, traj]
+        conn += [[f"{projection.name}.{s}", f"arm.{s}"] for s in states]
+        conn += [[f"controller.{s}", f"{projection.name}.{s}"]
+                 for s in projection.output_labels]
+    elif estimator is None:
         blocks = [arm, ctrl, traj]
         conn += [[f"controller.{s}", f"arm.{s}"] for s in states]
     else:
@@ -149,13 +171,14 @@ def _interconnect(plant, controller, trajectory, estimator, sensors, dt,
         conn += [[f"{estimator.name}.{s}", f"{sensors.name}.{s}"]
                  for s in sensors.output_labels]
         conn += [[f"controller.{s}", f"{estimator.name}.{s.replace('[', '_hat[')}"]
-                 for s in states]
+                 for s in state_names(estimator.model.n_modes)]
         conn += [[f"{estimator.name}.tau[{i}]", f"controller.tau[{i}]"]
                  for i in range(2)]
     names = states + ([] if estimator is None else list(estimator.state_labels))
     # The disturbance block, if any, is inside the sampled arm.
     return wire(blocks, conn, "arm", ctrl, "inputs" if disturbance is None else None,
-                name, names, dt=dt)
+                name, names, dt=dt,
+                hidden=() if projection is None else (projection,))
 
 
 class SampledLoop(CheckedParams, DirectEvaluation, NonlinearIOSystem):
@@ -195,12 +218,22 @@ class SampledLoop(CheckedParams, DirectEvaluation, NonlinearIOSystem):
     drive : JointDrives or None, default None
         The joints' drives (`tlfm.drives.joint_drives`); None applies the
         law's torque to the joints as it is.
+    design_model : TLFMModel or None, default None
+        For state feedback: the model whose coordinates the controller
+        reads, if not the plant's (see `sampled_state_feedback_loop`).
 
     Attributes
     ----------
     plant, controller, trajectory, estimator, sensors, disturbance, drive
         The blocks it was built from (``estimator`` and ``sensors`` are None
         for state feedback, ``drive`` None for ideal torques).
+    design_model : TLFMModel or None
+        The state-feedback controller's model when it is not the plant's.
+    projection : ndarray or None
+        ``tlfm.modal_projection(plant.model, design_model)``: what the law
+        reads is ``projection @ x`` at the samples; None when it reads the
+        arm's state as it is (and always with a filter, whose estimate is
+        in its own model).
     substeps : int
         RK4 substeps of the arm per sample.
     progress : callable or None
@@ -220,8 +253,10 @@ class SampledLoop(CheckedParams, DirectEvaluation, NonlinearIOSystem):
     """
 
     def __init__(self, plant, controller, trajectory, estimator, sensors, dt,
-                 substeps, disturbance, name, drive=None):
+                 substeps, disturbance, name, drive=None, design_model=None):
         _check_drive(drive)
+        self.design_model = design_model
+        self.projection = loop_projection(plant, design_model)
         self.plant, self.controller, self.trajectory = plant, controller, trajectory
         self.estimator, self.sensors, self.disturbance = estimator, sensors, disturbance
         self.drive = drive
@@ -343,7 +378,7 @@ class SampledLoop(CheckedParams, DirectEvaluation, NonlinearIOSystem):
         reference = np.array(self._reference(t))
         y = P = terms = None
         if self.estimator is None:
-            xhat = x[:np_]
+            xhat = x[:np_] if self.projection is None else self.projection @ x[:np_]
         else:
             nx = self._nx
             y = self.sensors.sample(t, x[:np_])
@@ -359,7 +394,7 @@ class SampledLoop(CheckedParams, DirectEvaluation, NonlinearIOSystem):
             # The converter compensates the back-EMF with the estimated
             # rates; the filter predicts with the torque the drives deliver
             # at those rates (no windup of the observer while saturated).
-            dtheta_hat = xhat[self.plant.model.nq:][:2]
+            dtheta_hat = xhat[xhat.size // 2:][:2]
             command = self.drive.command(tau, dtheta_hat)
             tau_applied = self.drive.deliver(command, dtheta_hat)[0]
         self._key = key
@@ -403,8 +438,9 @@ class SampledLoop(CheckedParams, DirectEvaluation, NonlinearIOSystem):
 
 
 def _build(plant, controller, trajectory, estimator, sensors, dt, disturbance,
-           substeps, name, fused, drive):
-    _check_blocks(plant, controller, trajectory, estimator, sensors, disturbance)
+           substeps, name, fused, drive, design_model=None):
+    design = _check_blocks(plant, controller, trajectory, estimator, sensors,
+                           disturbance, design_model)
     _check_drive(drive)
     if substeps is None:
         model = getattr(plant, "model", None)
@@ -417,7 +453,13 @@ def _build(plant, controller, trajectory, estimator, sensors, dt, disturbance,
     substeps = check_positive_int("substeps", substeps)
     # The continuous loop's conditions, without measurement noise (the
     # sensors model it here).
-    reason = unfusable_reason(plant, controller, trajectory, disturbance)
+    if estimator is not None:
+        design = estimator.model if not estimator.model.same_basis(
+            getattr(plant, "model", estimator.model)) else None
+    reason = unfusable_reason(plant, controller, trajectory, disturbance,
+                              design_model=design)
+    if estimator is not None:
+        design = None     # the law reads the filter's estimate as it is
     if drive is not None and reason is not None:
         raise ValueError(f"drive= needs the fused loop, but {reason}; put "
                          "tlfm.drives.driven_plant in front of the plant instead")
@@ -433,9 +475,9 @@ def _build(plant, controller, trajectory, estimator, sensors, dt, disturbance,
         raise TypeError(f"name must be a string, got {name!r}")
     if fused:
         return SampledLoop(plant, controller, trajectory, estimator, sensors, dt,
-                           substeps, disturbance, name, drive)
+                           substeps, disturbance, name, drive, design)
     return _interconnect(plant, controller, trajectory, estimator, sensors, dt,
-                         substeps, disturbance, name)
+                         substeps, disturbance, name, design)
 
 
 def output_feedback_loop(plant, controller, trajectory, estimator, sensors=None,
@@ -456,16 +498,22 @@ def output_feedback_loop(plant, controller, trajectory, estimator, sensors=None,
     Parameters
     ----------
     plant : TLFMPlant or control.NonlinearIOSystem
-        The continuous arm (true parameters).
+        The continuous arm (true parameters, any modes: the truth).
     controller : control.NonlinearIOSystem
-        A static law on the plant state, e.g. `backstepping_controller`; it
-        is fed ``theta_hat[i]``, ... in place of ``theta[i]``, ...
+        A static law on the estimator's model's state, e.g.
+        `backstepping_controller`; it is fed ``theta_hat[i]``, ... in place
+        of ``theta[i]``, ...  The filter and the law may be built on fewer
+        modes, or another basis, than the arm: the sensors read the arm,
+        the filter estimates its own model's coordinates, which the law
+        reads (design model and truth apart).
     trajectory : control.NonlinearIOSystem
         E.g. `paper_trajectory`.
     estimator : KalmanEstimator
         From `kalman_estimator` (its ``dt`` is the loop's).
     sensors : Sensors, optional
-        Default ``estimator.sensors``.
+        The sensors on the arm, reading the plant's state; default
+        ``estimator.sensors`` (which must then read the plant's state: give
+        the arm's own sensors when the filter has another model).
     dt : float, optional
         Sample time [s]; must equal the estimator's if given.
     disturbance : control.NonlinearIOSystem, optional
@@ -548,7 +596,8 @@ def output_feedback_loop(plant, controller, trajectory, estimator, sensors=None,
 
 def sampled_state_feedback_loop(plant, controller, trajectory, dt, *,
                                 disturbance=None, substeps=None,
-                                name="state_feedback", fused=None, drive=None):
+                                name="state_feedback", fused=None, drive=None,
+                                design_model=None):
     r"""The sampled-data tracking loop with the law on the true state.
 
     .. math::
@@ -586,6 +635,11 @@ def sampled_state_feedback_loop(plant, controller, trajectory, dt, *,
         becomes a drive command once per sample, the amplifiers hold it and
         the joints get the torque it delivers at their rates.  Fused loops
         only.  None: ideal torques.
+    design_model : TLFMModel, optional
+        The model whose coordinates the controller reads, when it is not
+        the plant's; default the law's nominal model (see `closed_loop`).
+        The law then reads the arm's sampled state through
+        `tlfm.modal_projection`.
 
     Returns
     -------
@@ -619,4 +673,4 @@ def sampled_state_feedback_loop(plant, controller, trajectory, dt, *,
     """
     dt = check_real("dt", dt, positive=True)
     return _build(plant, controller, trajectory, None, None, dt, disturbance,
-                  substeps, name, fused, drive)
+                  substeps, name, fused, drive, design_model)

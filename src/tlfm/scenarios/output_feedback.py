@@ -179,23 +179,31 @@ class OutputFeedbackScenario:
         """
         return dataclasses.replace(self, **changes)
 
-    def sensors(self):
+    def sensors(self, design=False):
         """The sampled sensors on the true arm.
+
+        Parameters
+        ----------
+        design : bool, default False
+            The same sensors on the design model instead (those the filter
+            models; the same as the arm's unless the scenario's truth has
+            other modes, ``PaperScenario.truth_modes``).
 
         Returns
         -------
         Sensors
         """
         s = self.scenario
+        model = s.design_model() if design else s.truth_model()
         if self.sensor_preset == "quanser":
-            return quanser_sensors(s.params, self.sensor_kind, s.n_modes,
-                                   mode_shapes=s.mode_shapes,
+            return quanser_sensors(s.params, self.sensor_kind, model.n_modes,
+                                   mode_shapes=model.mode_shape_kind,
                                    encoder_std=self.encoder_std,
                                    strain_std=self.strain_std,
                                    position_std=self.position_std, dt=self.dt,
                                    seed=self.seed)
-        return make_sensors(s.params, self.sensor_kind, s.n_modes,
-                            mode_shapes=s.mode_shapes,
+        return make_sensors(s.params, self.sensor_kind, model.n_modes,
+                            mode_shapes=model.mode_shape_kind,
                             counts_per_revolution=self.counts_per_revolution,
                             encoder_std=self.encoder_std, strain_std=self.strain_std,
                             position_std=self.position_std, dt=self.dt,
@@ -212,7 +220,7 @@ class OutputFeedbackScenario:
         configuration = self.configuration
         if configuration is None and self.kind == "kf":
             configuration = s.trajectory.trajectory.final_value()
-        return kalman_estimator(s.params, self.dt, self.sensors(), self.Qn,
+        return kalman_estimator(s.params, self.dt, self.sensors(design=True), self.Qn,
                                 kind=self.kind, x0=self.x0_hat, P0=self.P0,
                                 n_modes=s.n_modes, configuration=configuration,
                                 mode_shapes=s.mode_shapes)
@@ -240,9 +248,12 @@ class OutputFeedbackScenario:
         control.NonlinearIOSystem
         """
         s = self.scenario
+        # The sensors read the arm (the truth); the filter and the law are
+        # on the design model.
         return output_feedback_loop(s.plant(plant_params),
                                     self.tracking_controller(controller),
                                     s.trajectory, self.estimator(),
+                                    self.sensors() if s.has_truth else None,
                                     disturbance=self._disturbance(disturbance),
                                     substeps=self.substeps, fused=fused,
                                     drive=self.joint_drives(plant_params))
@@ -266,9 +277,10 @@ class OutputFeedbackScenario:
             See `sampled_state_feedback_loop`.
         """
         s = self.scenario
-        return sampled_state_feedback_loop(s.plant(plant_params),
-                                           self.tracking_controller(controller),
+        controller = self.tracking_controller(controller)
+        return sampled_state_feedback_loop(s.plant(plant_params), controller,
                                            s.trajectory, self.dt,
+                                           design_model=s.loop_design_model(controller),
                                            disturbance=self._disturbance(disturbance),
                                            substeps=self.substeps, fused=fused,
                                            drive=self.joint_drives(plant_params))

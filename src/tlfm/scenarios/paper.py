@@ -21,7 +21,10 @@ from .._validation import check_choice, check_positive_int, check_real, check_sq
 from ..arm import plant as make_plant
 from ..controllers import backstepping_controller
 from ..loops import FusedClosedLoop, closed_loop, divergence_event, simulate_loop
+from ..model import TLFMModel
+from ..modes import MODE_SHAPE_KINDS
 from ..parameters import TLFMParameters
+from ..projection import modal_projection
 from ..analysis.shaping import ScheduledShaper
 from ..references import continuous_sigmoid
 from ..shapers import SHAPER_KINDS, shaped_trajectory
@@ -71,6 +74,13 @@ class PaperScenario:
     reference : {"paper", "quanser"}, default "paper"
         What the arm tracks (`REFERENCES`): eq (25) from eq (26), or
         Quanser's set-point from rest at its start.
+    truth_modes : int, optional
+        Modes per link of the arm the laws run on (the truth), when it
+        differs from the design model's ``n_modes``; None: ``n_modes``.
+    truth_shapes : {"clamped-free", "clamped-mass"}, optional
+        The truth's assumed-mode basis; None: ``mode_shapes``.  Laws and
+        filters stay on the design model (``n_modes``, ``mode_shapes``)
+        and read the truth through `tlfm.modal_projection`.
     shaper : {"zv", "zvd", "ei", "two-hump-ei"}, optional
         With ``reference="quanser"``: each move of the set-point shaped for
         the arm's lowest mode at the elbow angle it ends at
@@ -80,7 +90,7 @@ class PaperScenario:
     Attributes
     ----------
     initial_state : ndarray
-        Plant state at t = 0: q(0) of eq (26), zero velocities (the
+        Plant (truth) state at t = 0: q(0) of eq (26), zero velocities (the
         reference's start at rest with ``reference="quanser"``).
     trajectory : control.NonlinearIOSystem
         `paper_trajectory`, eq (25), or the (shaped) set-point.
@@ -107,6 +117,8 @@ class PaperScenario:
     mode_shapes: str = "clamped-free"
     reference: str = "paper"
     shaper: str = None
+    truth_modes: int = None
+    truth_shapes: str = None
 
     def __post_init__(self):
         params = TLFMParameters.paper() if self.params is None else self.params
@@ -119,6 +131,12 @@ class PaperScenario:
                            check_real("t_final", self.t_final, positive=True))
         object.__setattr__(self, "n_modes",
                            check_positive_int("n_modes", self.n_modes))
+        check_choice("mode_shapes", self.mode_shapes, MODE_SHAPE_KINDS)
+        if self.truth_modes is not None:
+            object.__setattr__(self, "truth_modes",
+                               check_positive_int("truth_modes", self.truth_modes))
+        if self.truth_shapes is not None:
+            check_choice("truth_shapes", self.truth_shapes, MODE_SHAPE_KINDS)
         check_choice("reference", self.reference, REFERENCES)
         if self.shaper is not None:
             check_choice("shaper", self.shaper, SHAPER_KINDS)
@@ -139,13 +157,81 @@ class PaperScenario:
         x0 = np.zeros(2 * (2 + 2 * n))
         if self.reference != "paper":
             x0[:2] = self.trajectory.trajectory.evaluate(0.0)[0]
+        else:
+            x0[:2] = PAPER_Q0[:2]
+            for link in range(2):
+                paper_modes = PAPER_Q0[2 + 2 * link: 4 + 2 * link]
+                k = min(n, 2)
+                x0[2 + link * n: 2 + link * n + k] = paper_modes[:k]
+        if not self.has_truth:
             return x0
-        x0[:2] = PAPER_Q0[:2]
-        for link in range(2):
-            paper_modes = PAPER_Q0[2 + 2 * link: 4 + 2 * link]
-            k = min(n, 2)
-            x0[2 + link * n: 2 + link * n + k] = paper_modes[:k]
-        return x0
+        # Eq (26)'s deflection, in the design model's modes, read in the
+        # truth's (the same projection, the other way).
+        return modal_projection(self.design_model(), self.truth_model()) @ x0
+
+    @property
+    def has_truth(self):
+        """Whether the arm (truth) has another basis than the design model."""
+        return ((self.truth_modes not in (None, self.n_modes))
+                or (self.truth_shapes not in (None, self.mode_shapes)))
+
+    def design_model(self, params=None):
+        """The model the laws and filters are built on.
+
+        Parameters
+        ----------
+        params : TLFMParameters, optional
+            The scenario's ``params`` if None.
+
+        Returns
+        -------
+        TLFMModel
+            ``n_modes`` per link in the ``mode_shapes`` basis.
+        """
+        return TLFMModel(self.params if params is None else params,
+                         n_modes=self.n_modes, mode_shapes=self.mode_shapes)
+
+    def truth_model(self, params=None):
+        """The model of the arm the laws run on (`plant`'s).
+
+        Parameters
+        ----------
+        params : TLFMParameters, optional
+            The true arm's parameters (the nominal ``params`` if None).
+
+        Returns
+        -------
+        TLFMModel
+            ``truth_modes`` per link in the ``truth_shapes`` basis (each
+            the design's when None): `design_model` unless the scenario
+            sets them.
+        """
+        return TLFMModel(self.params if params is None else params,
+                         n_modes=self.n_modes if self.truth_modes is None
+                         else self.truth_modes,
+                         mode_shapes=self.mode_shapes if self.truth_shapes is None
+                         else self.truth_shapes)
+
+    def loop_design_model(self, controller):
+        """The ``design_model=`` a loop needs for ``controller`` (or None).
+
+        A law with a nominal model says its basis itself; one without (LQR,
+        PD), built on this scenario's design model, is told it when the arm
+        has another basis.
+
+        Parameters
+        ----------
+        controller : control.InputOutputSystem
+
+        Returns
+        -------
+        TLFMModel or None
+        """
+        if not self.has_truth:
+            return None
+        if getattr(getattr(controller, "law", None), "model", None) is not None:
+            return None
+        return self.design_model()
 
     @property
     def trajectory(self):
@@ -195,10 +281,14 @@ class PaperScenario:
         Returns
         -------
         TLFMPlant
-            With the scenario's ``n_modes`` and ``mode_shapes``.
+            On `truth_model` (the scenario's ``n_modes`` and
+            ``mode_shapes`` unless ``truth_modes``, ``truth_shapes`` say
+            otherwise).
         """
-        return make_plant(self.params if params is None else params,
-                          n_modes=self.n_modes, mode_shapes=self.mode_shapes)
+        model = self.truth_model(params)
+        return make_plant(model.params, n_modes=model.n_modes,
+                          mode_shapes=self.mode_shapes if self.truth_shapes is None
+                          else self.truth_shapes)
 
     def controller(self):
         """The backstepping controller on the nominal arm, gains of eq (27).
@@ -233,10 +323,11 @@ class PaperScenario:
         -------
         control.NonlinearIOSystem
         """
-        return closed_loop(self.plant(plant_params),
-                           self.controller() if controller is None else controller,
+        controller = self.controller() if controller is None else controller
+        return closed_loop(self.plant(plant_params), controller,
                            self.trajectory, disturbance=disturbance,
-                           noise=noise, fused=fused)
+                           noise=noise, fused=fused,
+                           design_model=self.loop_design_model(controller))
 
     def time_points(self, step=1e-3):
         """Output times from 0 to ``t_final`` every ``step`` seconds.
@@ -366,7 +457,8 @@ def paper_scenario(**kwargs):
     ----------
     **kwargs
         Fields of `PaperScenario` to change (``params``, ``c1``, ``c2``,
-        ``t_final``, ``n_modes``, ``mode_shapes``).
+        ``t_final``, ``n_modes``, ``mode_shapes``, ``truth_modes``,
+        ``truth_shapes``, ...).
 
     Returns
     -------
