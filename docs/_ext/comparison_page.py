@@ -3,7 +3,8 @@
 A small controller-comparison study, `tlfm.run_comparison` with `ARMS`
 perturbed arms (seed `SEED`) on `WORKERS` processes, and the linear analysis
 of why the backstepping law is the least robust.  About 40 s on two busy
-cores; the page's findings are checked here (see `page_data`).
+cores, and about 30 s more for every law on an arm of 4 clamped-mass
+modes (`TRUTH`); the page's findings are checked here (see `page_data`).
 """
 
 from __future__ import annotations
@@ -263,6 +264,60 @@ def _study(data, srcdir):
     data.check(math.isinf(next(r for r in nominal if r["disturbance"] == "step"
                                and r["controller"] == "backstepping")["settling_time"]),
                "with the step the backstepping loop never settles")
+    return nominal
+
+
+#: The truth arm of the page's spillover table: modes per link and basis.
+TRUTH = (4, "clamped-mass")
+
+
+def _truth(data, nominal):
+    """Every law on an arm of 4 clamped-mass modes, designed on 2 clamped-free."""
+    import tlfm
+    from tlfm.studies.comparison import ComparisonStudy
+
+    modes, shapes = TRUTH
+    study = ComparisonStudy(scenario=tlfm.paper_scenario(truth_modes=modes,
+                                                         truth_shapes=shapes))
+    two = {r["controller"]: r for r in nominal if r["disturbance"] == "none"}
+    runs = {}
+    for sample in study.nominal_samples():
+        if sample["disturbance"] == "none":
+            runs[sample["controller"]] = study(sample)
+    metric = "max_error_after_2s"
+    rows = []
+    for name, run in runs.items():
+        # A run stopped as diverged within the first output step says so.
+        status = ("diverged before t = " + short(max(run["t_end"], study.step)) + " s"
+                  if run["status"] == "diverged" else "completed")
+        rows.append([controller_label(name), _cell(two[name][metric], metric),
+                     _cell(run[metric], metric),
+                     _cell(run["rms_tip_after_3s"], "rms_tip_after_3s"), status])
+    data.table("truth", list_table(
+        ["controller", "error after 2 s, 2-mode arm [rad]",
+         f"error after 2 s, {modes}-mode arm [rad]", "vibration [rad]", "run"],
+        rows, css_class="results"))
+    data["truth_modes"] = str(modes)
+    diverged = [c for c, r in runs.items() if r["status"] == "diverged"]
+    data.check(diverged == ["backstepping"],
+               "on the 4-mode clamped-mass arm only the paper's law diverges")
+    for name in ROBUST:
+        data.check(runs[name][metric] < 2 * two[name][metric],
+                   f"{name} keeps its error after 2 s within twice the 2-mode "
+                   "arm's on the 4-mode arm")
+    data["bs_truth_t"] = short(max(runs["backstepping"]["t_end"], study.step))
+
+    def paper_law_diverges(**fields):
+        other = ComparisonStudy(scenario=tlfm.paper_scenario(**fields),
+                                controllers=("backstepping",))
+        return other.simulate("backstepping")[1]
+
+    data.check(paper_law_diverges(truth_shapes="clamped-mass"),
+               "the paper's law on 2 clamped-free modes diverges on 2 "
+               "clamped-mass ones")
+    data.check(not paper_law_diverges(mode_shapes="clamped-mass", truth_modes=modes),
+               "the paper's law on 2 clamped-mass modes tracks the arm of "
+               "4 clamped-mass ones")
 
 
 def _why(data):
@@ -317,6 +372,7 @@ def generate(srcdir):
     data = PageData("comparison")
     _gains(data)
     _definitions(data)
-    _study(data, Path(srcdir))
+    nominal = _study(data, Path(srcdir))
+    _truth(data, nominal)
     _why(data)
     data.write(srcdir)

@@ -88,15 +88,19 @@ def _cmd_compare(args):
         shapers = args.shapers or (("none", "ei") if reference == "quanser" else ("none",))
         study = RigStudy(rig=args.rig, drive=args.drive or "current",
                          t_final=10.0 if args.t_final is None else args.t_final,
-                         reference=reference, shapers=tuple(shapers))
+                         reference=reference, shapers=tuple(shapers),
+                         truth_modes=args.truth_modes, truth_shapes=args.truth_shapes)
         result = run_rig_comparison(study, workers=args.workers, out=args.out,
                                     progress=bar.count, fmt=args.format,
                                     manifest=_manifest(args))
         text = rig_comparison_text(result)
     else:
-        from .studies import comparison_text, run_comparison
+        from .scenarios import paper_scenario
+        from .studies import ComparisonStudy, comparison_text, run_comparison
+        study = ComparisonStudy(scenario=paper_scenario(
+            truth_modes=args.truth_modes, truth_shapes=args.truth_shapes))
         result = run_comparison(samples=50 if args.samples is None else args.samples,
-                                seed=args.seed or 0, workers=args.workers,
+                                seed=args.seed or 0, workers=args.workers, study=study,
                                 out=args.out, progress=bar.count, fmt=args.format,
                                 manifest=_manifest(args))
         text = comparison_text(result)
@@ -294,6 +298,12 @@ def build_parser():
                       default=None, help="with --reference quanser: run each law "
                       "once per shaper of its set-point, 'none' unshaped (default: "
                       "none ei)")
+    cmp_.add_argument("--truth-modes", type=_number(int, 1, 10), default=None,
+                      help="modes per link of the arm the laws run on (the truth), "
+                      "in [1, 10]; laws and filter keep their model's 2 clamped-free "
+                      "modes and read the arm by projection (default: 2)")
+    cmp_.add_argument("--truth-shapes", choices=MODE_SHAPE_KINDS, default=None,
+                      help="the truth's assumed-mode basis (default: clamped-free)")
     from .readings import READINGS
     from .recordings import DEFAULT_FREE
     from .studies.rig_fit import CONTROLLERS, RECORDINGS

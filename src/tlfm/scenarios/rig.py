@@ -29,7 +29,8 @@ RIGS = MappingProxyType({"quanser": TLFMParameters.quanser_2dsfl})
 
 def rig_scenario(rig="quanser", drive="current", *, i_max=QUANSER_CURRENT_LIMIT,
                  v_max=QUANSER_VOLTAGE_LIMIT, t_final=10.0, kind="ekf", dt=1e-3,
-                 seed=0, controller=None, reference="paper", shaper=None):
+                 seed=0, controller=None, reference="paper", shaper=None,
+                 truth_modes=None, truth_shapes=None):
     """The paper's scenario on a rig, in output feedback through its drives.
 
     Parameters
@@ -60,6 +61,11 @@ def rig_scenario(rig="quanser", drive="current", *, i_max=QUANSER_CURRENT_LIMIT,
     shaper : {"zv", "zvd", "ei", "two-hump-ei"}, optional
         With ``reference="quanser"``, its moves shaped for the rig's lowest
         mode (see `PaperScenario`).
+    truth_modes : int, optional
+        Modes per link of the arm the laws run on, when it has more (or
+        fewer) than their model's 2; see `PaperScenario`.
+    truth_shapes : {"clamped-free", "clamped-mass"}, optional
+        Its assumed-mode basis; the laws' (clamped-free) if None.
 
     Returns
     -------
@@ -94,5 +100,7 @@ def rig_scenario(rig="quanser", drive="current", *, i_max=QUANSER_CURRENT_LIMIT,
     drives = joint_drives(params, drive, i_max=i_max, v_max=v_max)
     return quanser_output_feedback(
         drives, scenario=paper_scenario(params=params, t_final=t_final,
-                                        reference=reference, shaper=shaper),
+                                        reference=reference, shaper=shaper,
+                                        truth_modes=truth_modes,
+                                        truth_shapes=truth_shapes),
         kind=kind, dt=dt, seed=seed, controller=controller)

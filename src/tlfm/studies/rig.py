@@ -95,6 +95,12 @@ class RigStudy:
         With ``reference="quanser"``: each law runs once per entry, its
         reference unshaped (None or ``"none"``) or shaped by that kind of
         `tlfm.shapers.SHAPER_KINDS` (see `tlfm.scenarios.PaperScenario`).
+    truth_modes : int, optional
+        Modes per link of the arm (the truth) when it differs from the
+        laws' and the filter's model (2 clamped-free modes); see
+        `tlfm.scenarios.PaperScenario`.
+    truth_shapes : {"clamped-free", "clamped-mass"}, optional
+        The truth's basis; the model's if None.
 
     Examples
     --------
@@ -119,6 +125,8 @@ class RigStudy:
     controllers: tuple = field(default=CONTROLLERS)
     reference: str = "paper"
     shapers: tuple = (None,)
+    truth_modes: int = None
+    truth_shapes: str = None
 
     def __post_init__(self):
         check_choice("rig", self.rig, tuple(RIGS))
@@ -152,7 +160,8 @@ class RigStudy:
             raise ValueError(f"shapers={self.shapers!r} shape rest-to-rest moves: they "
                              f"need reference='quanser'")
         object.__setattr__(self, "shapers", shapers)
-        # Every other setting (dt, seed) is checked by the scenario.
+        # Every other setting (dt, seed, the truth's modes) is checked by
+        # the scenario.
         self.scenario()
 
     @property
@@ -178,7 +187,9 @@ class RigStudy:
         return rig_scenario(self.rig, self.drive, i_max=self.i_max, v_max=self.v_max,
                             t_final=self.t_final, kind=self.kind, dt=self.dt,
                             seed=self.seed, controller=controller,
-                            reference=self.reference, shaper=shaper)
+                            reference=self.reference, shaper=shaper,
+                            truth_modes=self.truth_modes,
+                            truth_shapes=self.truth_shapes)
 
     def limits(self):
         """The rig's limits the runs are checked against.
