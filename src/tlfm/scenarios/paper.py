@@ -74,6 +74,11 @@ class PaperScenario:
     reference : {"paper", "quanser"}, default "paper"
         What the arm tracks (`REFERENCES`): eq (25) from eq (26), or
         Quanser's set-point from rest at its start.
+    shaper : {"zv", "zvd", "ei", "two-hump-ei"}, optional
+        With ``reference="quanser"``: each move of the set-point shaped for
+        the arm's lowest mode at the elbow angle it ends at
+        (`tlfm.analysis.ScheduledShaper` on ``params``, the joints clamped,
+        the moves cut at the times every joint rests).
     truth_modes : int, optional
         Modes per link of the arm the laws run on (the truth), when it
         differs from the design model's ``n_modes``; None: ``n_modes``.
@@ -81,11 +86,6 @@ class PaperScenario:
         The truth's assumed-mode basis; None: ``mode_shapes``.  Laws and
         filters stay on the design model (``n_modes``, ``mode_shapes``)
         and read the truth through `tlfm.modal_projection`.
-    shaper : {"zv", "zvd", "ei", "two-hump-ei"}, optional
-        With ``reference="quanser"``: each move of the set-point shaped for
-        the arm's lowest mode at the elbow angle it ends at
-        (`tlfm.analysis.ScheduledShaper` on ``params``, the joints clamped,
-        the moves cut at the times every joint rests).
 
     Attributes
     ----------
@@ -222,10 +222,22 @@ class PaperScenario:
         Parameters
         ----------
         controller : control.InputOutputSystem
+            The loop's controller.
 
         Returns
         -------
         TLFMModel or None
+            `design_model` for a law without a model on an arm with
+            another basis, else None.
+
+        Examples
+        --------
+        >>> import tlfm
+        >>> s = tlfm.paper_scenario(truth_modes=4, truth_shapes="clamped-mass")
+        >>> s.loop_design_model(tlfm.lqr_controller())
+        TLFMModel(n_modes=2, mode_shapes='clamped-free')
+        >>> print(s.loop_design_model(s.controller()))     # its law says it
+        None
         """
         if not self.has_truth:
             return None
