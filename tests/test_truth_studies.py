@@ -44,3 +44,15 @@ def test_comparison_study_on_a_four_mode_clamped_mass_arm():
     assert a["status"] == b["status"] == "completed"
     assert np.isfinite(a["max_error_after_2s"])
     assert a["max_error_after_2s"] < 2 * b["max_error_after_2s"]
+
+
+def test_comparison_report_names_the_truth():
+    from tlfm.studies import comparison_text
+    study = ComparisonStudy(scenario=tlfm.paper_scenario(t_final=3.0, truth_modes=3),
+                            controllers=("pd",))
+    text = comparison_text(tlfm.run_comparison(samples=0, workers=1, study=study))
+    assert ("the arm (truth): 3 clamped-free modes per link; the laws on 2 "
+            "clamped-free modes") in text
+    plain = ComparisonStudy(scenario=tlfm.paper_scenario(t_final=3.0), controllers=("pd",))
+    assert "truth" not in comparison_text(tlfm.run_comparison(samples=0, workers=1,
+                                                              study=plain))

@@ -47,8 +47,14 @@ def comparison_text(result):
         f"disturbances from t = {st.disturbance_start:g} s: step "
         f"{st.disturbance_amplitude:g} N m, sinusoid {st.disturbance_amplitude:g}"
         f" N m at {st.sinusoid_frequency:g} Hz (both joints)",
-        "", "Metrics:",
     ]
+    sc = st.scenario
+    if sc.has_truth:
+        truth = sc.truth_model()
+        lines.append(f"the arm (truth): {truth.n_modes} {truth.mode_shape_kind} modes "
+                     f"per link; the laws on {sc.n_modes} {sc.mode_shapes} modes, "
+                     "reading it through tlfm.modal_projection")
+    lines += ["", "Metrics:"]
     lines += [f"  {m:<20s} [{u}] {meaning}" for m, (u, meaning) in METRICS.items()]
     header = ["controller"] + list(METRICS)
     for d in STUDY_DISTURBANCES:
