@@ -210,3 +210,26 @@ def test_bad_truth_arguments_are_refused_by_name():
         tlfm.paper_scenario(truth_modes=0)
     with pytest.raises(ValueError, match="mode_shapes must be one of"):
         tlfm.paper_scenario(mode_shapes="free")
+
+
+def test_a_driven_truth_is_read_through_the_projection():
+    # The arm behind its drives (an interconnection carrying no model of its
+    # own): the loop finds the arm's model inside and projects its state.
+    truth = tlfm.plant(**TRUTH)
+    driven = tlfm.drives.driven_plant(truth, "current")
+    ctrl, traj = tlfm.damped_backstepping_controller(), tlfm.paper_trajectory()
+    loop = tlfm.closed_loop(driven, ctrl, traj)
+    t, x = 0.3, _state(truth, seed=1)
+    P = tlfm.modal_projection(truth.model, ctrl.law.model)
+    tau = ctrl.law(P @ x, np.asarray(traj.trajectory.at(t)))[0]
+    expected = driven.dynamics(t, x, np.r_[tau, 0.0, 0.0])
+    got = loop.dynamics(t, x, np.zeros(loop.ninputs))
+    nq = truth.model.nq
+    cond = np.linalg.cond(truth.model.mass_matrix(x[:nq]))
+    assert np.abs(got - expected).max() <= 1e3 * EPS * cond * np.abs(expected).max()
+    # A plant with no model at all, outputting 4 modes per link: refused.
+    bare = ct.nlsys(lambda t, x, u, p: -x, lambda t, x, u, p: x,
+                    states=truth.state_labels, outputs=truth.state_labels,
+                    inputs=["tau[0]", "tau[1]", "tau_d[0]", "tau_d[1]"], name="bare")
+    with pytest.raises(ValueError, match="plant outputs 4 per link and carries no"):
+        tlfm.closed_loop(bare, ctrl, traj)

@@ -24,6 +24,7 @@ __all__ = [
     "design_of",
     "loop_output_names",
     "loop_projection",
+    "model_of",
     "projection_block",
     "wire",
 ]
@@ -80,8 +81,15 @@ def design_of(plant, controller, design_model=None):
                              f"the controller's own model {law_model!r}")
     else:
         design_model = law_model
-    plant_model = getattr(plant, "model", None)
+    plant_model = model_of(plant)
     n_read = getattr(controller, "n_modes", None)
+    if plant_model is None and n_read is not None:
+        # A plant of unknown model: its modal outputs say how many it has.
+        n_plant = sum(s.startswith("delta[") for s in plant.output_labels) // 2
+        if n_plant and n_plant != n_read:
+            raise ValueError(f"the controller reads n_modes={n_read} per link but "
+                             f"the plant outputs {n_plant} per link and carries no "
+                             "TLFMModel to project them with")
     if design_model is None:
         if (plant_model is not None and n_read is not None
                 and n_read != plant_model.n_modes):
@@ -105,11 +113,26 @@ def design_of(plant, controller, design_model=None):
     return design_model
 
 
+def model_of(plant):
+    """The `TLFMModel` of a plant: its ``model``, or that of the TLFM plant
+    inside an interconnection (e.g. `tlfm.drives.driven_plant`) whose state
+    signals it outputs; None if it has none."""
+    model = getattr(plant, "model", None)
+    if isinstance(model, TLFMModel):
+        return model
+    outputs = set(getattr(plant, "output_labels", ()))
+    for sub in getattr(plant, "syslist", ()):
+        model = getattr(sub, "model", None)
+        if isinstance(model, TLFMModel) and set(state_names(model.n_modes)) <= outputs:
+            return model
+    return None
+
+
 def projection_block(plant, design, name):
     """The static block from the plant's state to the design's, or None."""
     if design is None:
         return None
-    return state_projection(plant.model, design, name=name)
+    return state_projection(model_of(plant), design, name=name)
 
 
 def check_controller_states(controller, design, plant_states, what="plant state"):
@@ -128,7 +151,7 @@ def check_controller_states(controller, design, plant_states, what="plant state"
 
 def loop_projection(plant, design):
     """`tlfm.modal_projection` of the plant's model onto ``design``, or None."""
-    return None if design is None else modal_projection(plant.model, design)
+    return None if design is None else modal_projection(model_of(plant), design)
 
 
 def loop_output_names(blocks):
