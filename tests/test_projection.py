@@ -2,10 +2,10 @@
 
 Checked against what a least-squares projection is, computed another way:
 exactness for deflections the design shapes contain, the identity for one
-basis, [I 0] for clamped-mass shapes (orthogonal in the kinetic-energy
-inner product, a property of their eigenproblem), and the normal equations
-of the fit evaluated with adaptive quadrature (`scipy.integrate.quad`)
-instead of the module's Gauss-Legendre rule.
+basis, [I 0] for a larger basis of the design's family (its shapes are
+orthogonal in the inner product, a property of their eigenproblem), and
+the normal equations of the fit evaluated with adaptive quadrature
+(`scipy.integrate.quad`) instead of the module's Gauss-Legendre rule.
 """
 
 import numpy as np
@@ -54,12 +54,13 @@ def test_exact_for_deflections_the_design_contains():
     assert np.abs(P @ x_truth - x_design).max() <= bound
 
 
-def test_clamped_mass_shapes_are_orthogonal_in_the_inner_product():
-    # A larger clamped-mass basis onto its first modes: [I 0].  The shapes'
-    # eigenvalues are found to xtol = 1e-14, which bounds the orthogonality
-    # defect far below 1e-12.
-    truth = tlfm.TLFMModel(n_modes=4, mode_shapes="clamped-mass")
-    design = tlfm.TLFMModel(n_modes=2, mode_shapes="clamped-mass")
+@pytest.mark.parametrize("kind", ["clamped-free", "clamped-mass"])
+def test_a_larger_basis_of_the_family_maps_onto_its_first_modes(kind):
+    # The design's shapes are orthogonal in the inner product: [I 0].  The
+    # shapes' eigenvalues are found to xtol = 1e-14, which bounds the
+    # orthogonality defect far below 1e-12.
+    truth = tlfm.TLFMModel(n_modes=4, mode_shapes=kind)
+    design = tlfm.TLFMModel(n_modes=2, mode_shapes=kind)
     P = modal_projection(truth, design)
     expected = np.zeros_like(P)
     for half in (0, 1):
@@ -68,21 +69,22 @@ def test_clamped_mass_shapes_are_orthogonal_in_the_inner_product():
         expected[d + 2:d + 4, t + 2:t + 4] = np.eye(2)
         expected[d + 4:d + 6, t + 6:t + 8] = np.eye(2)
     assert np.abs(P - expected).max() < 1e-12
-    # Clamped-free shapes are not orthogonal with the tip body: no [I 0].
-    Q = modal_projection(tlfm.TLFMModel(n_modes=4), tlfm.TLFMModel(n_modes=2))
-    assert np.abs(Q[2:4, 4:6]).max() > 0.1
 
 
 @pytest.mark.parametrize("link", [0, 1])
-def test_residual_is_orthogonal_to_the_design_shapes(link):
+@pytest.mark.parametrize("truth_kind, design_kind",
+                         [("clamped-mass", "clamped-free"),
+                          ("clamped-free", "clamped-mass")])
+def test_residual_is_orthogonal_to_the_design_shapes(link, truth_kind, design_kind):
     # The normal equations of the least-squares fit, with scipy's adaptive
     # quadrature: <phi_d_j, w_truth - w_design> = 0 in the kinetic-energy
-    # inner product of the arm's tip body.
-    truth = tlfm.TLFMModel(n_modes=4, mode_shapes="clamped-mass")
-    design = tlfm.TLFMModel(n_modes=2)
+    # inner product of the design's tip body (the arm's tip bodies of
+    # `tip_bodies` for clamped-mass shapes, none for clamped-free ones).
+    truth = tlfm.TLFMModel(n_modes=4, mode_shapes=truth_kind)
+    design = tlfm.TLFMModel(n_modes=2, mode_shapes=design_kind)
     P = modal_projection(truth, design)
-    p = truth.params
-    M, S, J = tip_bodies(p)[link]
+    p = design.params
+    M, S, J = tip_bodies(p)[link] if design_kind == "clamped-mass" else (0, 0, 0)
     m, L = (p.m1, p.m2)[link], (p.L1, p.L2)[link]
     mu, sigma, iota = M / m, S / (m * L), J / (m * L ** 2)
     delta_t = np.array([1.0, -0.4, 0.2, 0.05]) * 1e-3

@@ -299,25 +299,23 @@ def _truth(data, nominal):
         rows, css_class="results"))
     data["truth_modes"] = str(modes)
     diverged = [c for c, r in runs.items() if r["status"] == "diverged"]
-    data.check(diverged == ["backstepping"],
-               "on the 4-mode clamped-mass arm only the paper's law diverges")
-    for name in ROBUST:
+    data.check(diverged == ["lqr"],
+               "on the 4-mode clamped-mass arm only LQR diverges")
+    for name in ROBUST + ("backstepping",):
         data.check(runs[name][metric] < 2 * two[name][metric],
                    f"{name} keeps its error after 2 s within twice the 2-mode "
                    "arm's on the 4-mode arm")
-    data["bs_truth_t"] = short(max(runs["backstepping"]["t_end"], study.step))
+    data["lqr_truth_t"] = short(runs["lqr"]["t_end"])
 
-    def paper_law_diverges(**fields):
+    def lqr_diverges(**fields):
         other = ComparisonStudy(scenario=tlfm.paper_scenario(**fields),
-                                controllers=("backstepping",))
-        return other.simulate("backstepping")[1]
+                                controllers=("lqr",))
+        return other.simulate("lqr")[1]
 
-    data.check(paper_law_diverges(truth_shapes="clamped-mass"),
-               "the paper's law on 2 clamped-free modes diverges on 2 "
-               "clamped-mass ones")
-    data.check(not paper_law_diverges(mode_shapes="clamped-mass", truth_modes=modes),
-               "the paper's law on 2 clamped-mass modes tracks the arm of "
-               "4 clamped-mass ones")
+    data.check(lqr_diverges(truth_modes=modes),
+               "LQR on 2 clamped-free modes diverges on 4 clamped-free ones")
+    data.check(not lqr_diverges(truth_modes=3),
+               "LQR on 2 clamped-free modes tracks the arm of 3 clamped-free ones")
 
 
 def _why(data):

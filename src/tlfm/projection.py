@@ -9,20 +9,22 @@ state vector):
 * the joint angles and rates pass through;
 * each link's deflection :math:`w_i(\xi) = \sum_k \phi^{t}_{ik}(\xi)\,
   \delta^{t}_{ik}` is projected onto the design shapes
-  :math:`\phi^{d}_{ij}` of the same link, by least squares in the link's
-  kinetic-energy inner product (the one in which clamped-mass shapes are
-  orthogonal, `tlfm.modes`), with the tip body the truth arm's mass matrix
-  carries at that link's tip (`tlfm.model.tip_bodies`: hub 2, link 2 and
-  the payload on link 1, the payload on link 2):
+  :math:`\phi^{d}_{ij}` of the same link, by least squares in the
+  kinetic-energy inner product in which the design shapes are orthogonal
+  (`tlfm.modes`): that of the link's distributed mass for clamped-free
+  shapes, and with the tip body they were computed for
+  (``ModeShapes.tip_ratios``, from `tlfm.model.tip_bodies`: hub 2, link 2
+  and the payload on link 1, the payload on link 2) for clamped-mass ones:
 
   .. math::
 
       \langle u, v\rangle_i = \int_0^1 u v\,d\xi + \mu_i u(1) v(1)
       + \sigma_i\,(u(1) v'(1) + u'(1) v(1)) + \iota_i u'(1) v'(1),
 
-  with :math:`\mu_i = M_i/m_i`, :math:`\sigma_i = S_i/(m_i L_i)`,
-  :math:`\iota_i = J_i/(m_i L_i^2)` (the constant factor :math:`m_i`
-  of the kinetic energy does not change the projection), so that
+  with :math:`(\mu_i, \sigma_i, \iota_i) = (M_i/m_i,\ S_i/(m_i L_i),\
+  J_i/(m_i L_i^2))` the design shapes' tip ratios (zero for clamped-free
+  shapes; the constant factor :math:`m_i` of the kinetic energy does not
+  change the projection), so that
 
   .. math::
 
@@ -32,11 +34,15 @@ state vector):
 * the modal rates are mapped by the same matrix (the map is linear and
   constant).
 
-The projection reproduces any deflection the design shapes contain
-(exact for shapes the model contains: a truth with the design's basis maps
-by the identity, a clamped-free truth of more modes onto its first modes);
-clamped-mass shapes, orthogonal in this inner product, map a larger
-clamped-mass basis onto its first modes by :math:`[I\ 0]`.
+The projection reproduces any deflection the design shapes contain (exact
+for shapes the model contains: a truth with the design's basis maps by the
+identity), and, the design shapes being orthogonal in the inner product,
+it maps a larger basis of the same family (clamped-free, or clamped-mass
+with the same tip bodies) onto its first modes by :math:`[I\ 0]`: the
+modes the design leaves out do not leak into the coordinates it keeps.
+(In the inner product of the arm's tip bodies a clamped-free design would
+read clamped-free modes 3 and 4 as large parts of modes 1 and 2, which
+destabilises the paper's law, see ``docs/comparison.rst``.)
 
 `state_projection` is the same matrix as a static python-control block
 from the truth's state names to the design's, which the loops insert
@@ -48,7 +54,6 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
-from ._dynamics import tip_bodies
 from ._names import state_names
 from .model import TLFMModel
 
@@ -100,13 +105,13 @@ def modal_projection(truth, design):
 
     on :math:`x = (\theta, \delta, \dot\theta, \dot\delta)`: joints pass
     through, each link's deflection is projected onto the design shapes of
-    that link in the kinetic-energy inner product of the module notes.
+    that link in the inner product in which they are orthogonal (module
+    notes).
 
     Parameters
     ----------
     truth : TLFMModel or system with a ``model`` (e.g. `tlfm.plant`)
-        The arm whose state is read (its parameters give the tip bodies of
-        the inner product).
+        The arm whose state is read.
     design : TLFMModel or system with a ``model``
         The model the controller or filter is built on.
 
@@ -126,9 +131,10 @@ def modal_projection(truth, design):
 
     Examples
     --------
-    A 4-mode clamped-mass arm read by a law on 2 clamped-mass modes: the
-    shapes are orthogonal in the kinetic-energy inner product, so the law
-    sees the arm's first two modes of each link:
+    A 4-mode clamped-mass arm read by a law on 2 clamped-mass modes, or a
+    4-mode clamped-free arm by one on 2 clamped-free modes: the design's
+    shapes are orthogonal in the inner product, so the law sees the arm's
+    first two modes of each link:
 
     >>> import numpy as np, tlfm
     >>> truth = tlfm.TLFMModel(n_modes=4, mode_shapes="clamped-mass")
@@ -138,16 +144,17 @@ def modal_projection(truth, design):
     (12, 20)
     >>> bool(np.allclose(P[2:4, 2:6], [[1, 0, 0, 0], [0, 1, 0, 0]], atol=1e-9))
     True
+    >>> P = tlfm.modal_projection(tlfm.TLFMModel(n_modes=4), tlfm.TLFMModel())
+    >>> bool(np.allclose(P[2:4, 2:6], [[1, 0, 0, 0], [0, 1, 0, 0]], atol=1e-9))
+    True
     """
     truth, design = _model("truth", truth), _model("design", design)
     Q = np.zeros((design.nq, truth.nq))
     Q[0, 0] = Q[1, 1] = 1.0
-    p = truth.params
     nd, nt = design.n_modes, truth.n_modes
-    for link, ((M, S, J), m, L) in enumerate(zip(tip_bodies(p), (p.m1, p.m2),
-                                                 (p.L1, p.L2))):
-        block = _link_projection(truth.mode_shapes[link], design.mode_shapes[link],
-                                 (M / m, S / (m * L), J / (m * L ** 2)))
+    for link in range(2):
+        shapes = design.mode_shapes[link]
+        block = _link_projection(truth.mode_shapes[link], shapes, shapes.tip_ratios)
         Q[2 + link * nd:2 + (link + 1) * nd, 2 + link * nt:2 + (link + 1) * nt] = block
     P = np.zeros((2 * design.nq, 2 * truth.nq))
     P[:design.nq, :truth.nq] = Q
