@@ -75,6 +75,10 @@ READINGS = (
     (("coulomb1", "coulomb2"), r"none: Quanser gives viscous damping only (the "
      r"identified readings fit a Coulomb friction, :doc:`rig_model`)",
      None),
+    (("stiction1", "stiction2"), r"none: the joints break away at their "
+     r"Coulomb level (the identified readings fit a higher breakaway level, "
+     r":doc:`rig_model`)",
+     None),
     (("coulomb_speed",), "the package's default: the joint rate over which the "
      "Coulomb friction's sign is smoothed",
      None),

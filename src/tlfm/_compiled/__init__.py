@@ -29,7 +29,9 @@ Compilation
 Kernels are compiled with ``cache=True`` when first called (numba's lazy
 compilation), and written to numba's cache (``__pycache__`` beside these
 modules, or ``NUMBA_CACHE_DIR``); later processes load them in well under a
-second.  `tlfm.loops.prepare_compiled` compiles (or loads) them all ahead of
+second.  numba checks only each kernel's own file, so the cache is dropped
+whenever any kernel's source changes (`refresh_cache`).
+`tlfm.loops.prepare_compiled` compiles (or loads) them all ahead of
 use, as the commands and studies do before they start; a first use that
 takes more than a second is announced on stderr with its duration
 (`announced`), so no user waits without being told.
@@ -38,12 +40,15 @@ takes more than a second is announced on stderr with its duration
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import os
 import sys
 import threading
 import time
+from pathlib import Path
 
-__all__ = ["ENV_VAR", "enabled", "decided", "disabled_reason", "jit", "announced"]
+__all__ = ["ENV_VAR", "CACHE_STAMP", "enabled", "decided", "disabled_reason", "jit",
+           "announced", "refresh_cache"]
 
 #: The environment variable that switches the compiled core off (``0``).
 ENV_VAR = "TLFM_COMPILED"
@@ -133,9 +138,85 @@ def decided():
             _decision.enabled = None
 
 
+#: The file beside numba's cache of these kernels that records the digest
+#: of the kernels' sources the cache was compiled from.
+CACHE_STAMP = "tlfm-kernels.sha256"
+
+
+def _sources_digest(folder):
+    digest = hashlib.sha256()
+    for path in sorted(folder.glob("*.py")):
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def refresh_cache(folder=None):
+    """Drop numba's cached kernels if any kernel's source has changed.
+
+    numba keys each cached function by its own file's time stamp only, so a
+    kernel whose callee (in another file) changed would load the callee's
+    old code; an edited record layout then makes the loop read the wrong
+    fields.  The cache beside these modules is therefore kept for one digest
+    of all of their sources (`CACHE_STAMP`), and cleared when it changes.
+    Nothing happens when the cache is elsewhere (``NUMBA_CACHE_DIR``) or the
+    folder cannot be written: numba then keeps its own rule.
+
+    Parameters
+    ----------
+    folder : pathlib.Path, optional
+        The kernels' package folder; this module's if None.
+
+    Returns
+    -------
+    bool
+        Whether cached kernels were dropped.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from tlfm._compiled import refresh_cache
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (folder / "kernel.py").write_text("x = 1")
+    >>> (folder / "__pycache__").mkdir()
+    >>> _ = (folder / "__pycache__" / "kernel.f-1.py311.nbi").write_bytes(b"")
+    >>> refresh_cache(folder), refresh_cache(folder)   # dropped, then kept
+    (True, False)
+    >>> _ = (folder / "__pycache__" / "kernel.f-1.py311.nbi").write_bytes(b"")
+    >>> _ = (folder / "kernel.py").write_text("x = 2")    # a kernel edited
+    >>> refresh_cache(folder), (folder / "__pycache__" / "kernel.f-1.py311.nbi").exists()
+    (True, False)
+    """
+    folder = Path(__file__).resolve().parent if folder is None else Path(folder)
+    cache = folder / "__pycache__"
+    if os.environ.get("NUMBA_CACHE_DIR") or not cache.is_dir():
+        return False
+    digest = _sources_digest(folder)
+    stamp = cache / CACHE_STAMP
+    try:
+        if stamp.is_file() and stamp.read_text().strip() == digest:
+            return False
+        stale = [p for pattern in ("*.nbi", "*.nbc") for p in cache.glob(pattern)]
+        for path in stale:
+            path.unlink(missing_ok=True)
+        temporary = cache / f".{CACHE_STAMP}.{os.getpid()}"
+        temporary.write_text(digest + "\n")
+        os.replace(temporary, stamp)
+    except OSError:
+        return False
+    return bool(stale)
+
+
 def jit(function):
-    """``numba.njit(cache=True)``: a kernel compiled once per machine."""
+    """``numba.njit(cache=True)``: a kernel compiled once per machine.
+
+    The first call clears a cache compiled from other sources
+    (`refresh_cache`).
+    """
     import numba
+    if not _state.get("refreshed"):
+        _state["refreshed"] = True
+        refresh_cache()
     return numba.njit(cache=True, nogil=True)(function)
 
 
