@@ -239,10 +239,10 @@ def _modes(time, y, band, start, stop):
 def hold_bands(model, modes=2):
     r"""The pass bands of the arm's ringing modes at each hold [Hz].
 
-    For a hold at hub angles :math:`	heta`, mode :math:`k` rings between
+    For a hold at hub angles :math:`\theta`, mode :math:`k` rings between
     its frequency with the hubs clamped and with them free (a closed loop
     holds the hubs between the two; `tlfm.analysis.natural_frequencies` at
-    the elbow angle :math:`	heta_2`); `tlfm.analysis.ringing.ringing_bands`
+    the elbow angle :math:`\theta_2`); `tlfm.analysis.ringing.ringing_bands`
     parts those intervals.
 
     Parameters
