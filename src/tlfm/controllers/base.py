@@ -45,7 +45,8 @@ from control import NonlinearIOSystem
 from .._names import REFERENCE_SIGNALS, indexed, state_names
 from .._validation import check_positive_int
 
-__all__ = ["TrackingController", "tracking_controller", "CONTROLLER_OUTPUTS"]
+__all__ = ["TrackingController", "tracking_controller", "nominal_model",
+           "CONTROLLER_OUTPUTS"]
 
 #: The outputs of every tracking controller, in order.
 CONTROLLER_OUTPUTS = tuple(indexed("tau", 2) + indexed("e1", 2) + indexed("e2", 2)
@@ -210,3 +211,30 @@ def tracking_controller(law, n_modes=2, *, inputs=None, outputs=None,
     if not isinstance(name, str):
         raise TypeError(f"name must be a string, got {name!r}")
     return TrackingController(law, n_modes, inputs, outputs, name)
+
+
+def nominal_model(controller):
+    """The model a controller's law is built on, or None.
+
+    A `TrackingController`'s law carries its nominal `tlfm.TLFMModel`
+    (``controller.law.model``); LQR, PD and any other system carry none.
+
+    Parameters
+    ----------
+    controller : control.InputOutputSystem
+        Any controller.
+
+    Returns
+    -------
+    TLFMModel or None
+
+    Examples
+    --------
+    >>> import tlfm
+    >>> from tlfm.controllers.base import nominal_model
+    >>> nominal_model(tlfm.backstepping_controller())
+    TLFMModel(n_modes=2, mode_shapes='clamped-free')
+    >>> print(nominal_model(tlfm.lqr_controller()))
+    None
+    """
+    return getattr(getattr(controller, "law", None), "model", None)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import control as ct
 
 from .._names import REFERENCE_SIGNALS, indexed, state_names
+from ..controllers.base import nominal_model
 from ..model import TLFMModel
 from ..projection import modal_projection, state_projection
 
@@ -71,7 +72,7 @@ def design_of(plant, controller, design_model=None):
         reads another number of modes than the plant without a model that
         says which.
     """
-    law_model = getattr(getattr(controller, "law", None), "model", None)
+    law_model = nominal_model(controller)
     if design_model is not None:
         if not isinstance(design_model, TLFMModel):
             raise TypeError("design_model must be a TLFMModel or None, got "

@@ -39,6 +39,7 @@ from .. import _compiled
 from .._compat import CheckedParams, DirectEvaluation
 from .._names import REFERENCE_SIGNALS, indexed, state_names
 from .._validation import as_float_array, check_positive_int, check_real
+from ..controllers.base import nominal_model
 from ..drives import JointDrives
 from ..estimation import KalmanEstimator, Sensors
 from ..sampling import rk4_substeps, sampled
@@ -111,7 +112,7 @@ def _check_blocks(plant, controller, trajectory, estimator, sensors, disturbance
                              f"dt={sensors.dt}")
         # The law reads the filter's estimate, in the filter's model: the
         # sensors read the arm (the truth), which may have other modes.
-        law_model = getattr(getattr(controller, "law", None), "model", None)
+        law_model = nominal_model(controller)
         if law_model is not None and not law_model.same_basis(estimator.model):
             raise ValueError(f"the controller's model {law_model!r} is not in the "
                              f"basis of the estimator's model {estimator.model!r}")

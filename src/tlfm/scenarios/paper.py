@@ -20,6 +20,7 @@ from .._integrate import SOLVERS, StepBudgetExceeded
 from .._validation import check_choice, check_positive_int, check_real, check_square_spd
 from ..arm import plant as make_plant
 from ..controllers import backstepping_controller
+from ..controllers.base import nominal_model
 from ..loops import FusedClosedLoop, closed_loop, divergence_event, simulate_loop
 from ..model import TLFMModel
 from ..modes import MODE_SHAPE_KINDS
@@ -241,7 +242,7 @@ class PaperScenario:
         """
         if not self.has_truth:
             return None
-        if getattr(getattr(controller, "law", None), "model", None) is not None:
+        if nominal_model(controller) is not None:
             return None
         return self.design_model()
 
