@@ -207,11 +207,14 @@ class PaperScenario:
             the design's when None): `design_model` unless the scenario
             sets them.
         """
+        n_modes, mode_shapes = self._truth_basis()
         return TLFMModel(self.params if params is None else params,
-                         n_modes=self.n_modes if self.truth_modes is None
-                         else self.truth_modes,
-                         mode_shapes=self.mode_shapes if self.truth_shapes is None
-                         else self.truth_shapes)
+                         n_modes=n_modes, mode_shapes=mode_shapes)
+
+    def _truth_basis(self):
+        # The truth's modes per link and basis: the design's unless set.
+        return (self.n_modes if self.truth_modes is None else self.truth_modes,
+                self.mode_shapes if self.truth_shapes is None else self.truth_shapes)
 
     def loop_design_model(self, controller):
         """The ``design_model=`` a loop needs for ``controller`` (or None).
@@ -298,10 +301,9 @@ class PaperScenario:
             ``mode_shapes`` unless ``truth_modes``, ``truth_shapes`` say
             otherwise).
         """
-        model = self.truth_model(params)
-        return make_plant(model.params, n_modes=model.n_modes,
-                          mode_shapes=self.mode_shapes if self.truth_shapes is None
-                          else self.truth_shapes)
+        n_modes, mode_shapes = self._truth_basis()
+        return make_plant(self.params if params is None else params,
+                          n_modes=n_modes, mode_shapes=mode_shapes)
 
     def controller(self):
         """The backstepping controller on the nominal arm, gains of eq (27).
