@@ -157,15 +157,14 @@ def _interconnect(plant, controller, trajectory, estimator, sensors, dt,
     states = list(plant.state_labels)
     conn = [[f"controller.{s}", f"trajectory.{s}"] for s in REFERENCE_SIGNALS]
     projection = projection_block(plant, design, "controller_projection")
-    if estimator is None and projection is not None:
-        # The arm's state read in the controller's model.
+    if estimator is None:
         blocks = [arm, ctrl, traj]
-        conn += [[f"{projection.name}.{s}", f"arm.{s}"] for s in states]
-        conn += [[f"controller.{s}", f"{projection.name}.{s}"]
-                 for s in projection.output_labels]
-    elif estimator is None:
-        blocks = [arm, ctrl, traj]
-        conn += [[f"controller.{s}", f"arm.{s}"] for s in states]
+        read, source = states, "arm"
+        if projection is not None:
+            # The arm's state read in the controller's model.
+            conn += [[f"{projection.name}.{s}", f"arm.{s}"] for s in states]
+            read, source = projection.output_labels, projection.name
+        conn += [[f"controller.{s}", f"{source}.{s}"] for s in read]
     else:
         blocks = [arm, sensors, estimator, ctrl, traj]
         conn += [[f"{sensors.name}.{s}", f"arm.{s}"] for s in states]
@@ -454,13 +453,14 @@ def _build(plant, controller, trajectory, estimator, sensors, dt, disturbance,
     substeps = check_positive_int("substeps", substeps)
     # The continuous loop's conditions, without measurement noise (the
     # sensors model it here).
-    if estimator is not None:
-        design = estimator.model if not estimator.model.same_basis(
-            getattr(plant, "model", estimator.model)) else None
+    # The model whose coordinates the law reads: the filter's with one (its
+    # estimate, as it is), else `design` (the projected arm's state).
+    read = design
+    if estimator is not None and not estimator.model.same_basis(
+            getattr(plant, "model", estimator.model)):
+        read = estimator.model
     reason = unfusable_reason(plant, controller, trajectory, disturbance,
-                              design_model=design)
-    if estimator is not None:
-        design = None     # the law reads the filter's estimate as it is
+                              design_model=read)
     if drive is not None and reason is not None:
         raise ValueError(f"drive= needs the fused loop, but {reason}; put "
                          "tlfm.drives.driven_plant in front of the plant instead")
