@@ -275,8 +275,9 @@ class RigStudy:
             the metrics of `HOLD_METRICS` too.
         """
         name, shaper = sample["controller"], sample.get("shaper")
+        scenario = self.scenario(shaper=shaper)
         try:
-            response = self.simulate(name, shaper)
+            response = scenario.simulate(controller=self.controller(name))
         except RuntimeError as exc:
             return self._diverged(math.nan, str(exc))
         tip = np.abs(signal(response, "y_tip")).max(axis=0)
@@ -285,7 +286,7 @@ class RigStudy:
             t = float(response.time[beyond[0]])
             return self._diverged(t, f"tip deflection above {self.divergence_angle:g} "
                                      f"rad at t = {t:g} s")
-        s = self.scenario(shaper=shaper).scenario
+        s = scenario.scenario
         metrics = run_metrics(response, s.trajectory.trajectory.final_value(),
                               s.initial_state[:2])
         report = limit_report(response, self.limits())
