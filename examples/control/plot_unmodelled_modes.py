@@ -91,16 +91,18 @@ plt.show()
 # 4-mode arm they feed the modes it leaves out, and within about a second
 # link 1 bends beyond the model's range: spillover (Balas 1978).  Damped
 # backstepping tracks the 4-mode arm as it tracks its own model.
-for (law, modes), (response, diverged) in runs.items():
-    late = response.time >= 3.0
-    error = np.abs(signal(response, "theta_d") - response.states[:2])
-    tail = f"{error[:, late].max():.2e} rad after 3 s" if late.any() else "-"
-    print(f"{law:>20}, {modes} modes: diverged {diverged}, {tail}")
-
-
 def error_after(response, t0=3.0):
+    """The largest joint error from t0 on (None if the run stopped before)."""
     late = response.time >= t0
+    if not late.any():
+        return None
     return np.abs(signal(response, "theta_d") - response.states[:2])[:, late].max()
+
+
+for (law, modes), (response, diverged) in runs.items():
+    error = error_after(response)
+    tail = "-" if error is None else f"{error:.2e} rad after 3 s"
+    print(f"{law:>20}, {modes} modes: diverged {diverged}, {tail}")
 
 
 assert runs["lqr", 4][1] and not runs["lqr", 2][1]
