@@ -4,7 +4,7 @@ Run:  python benchmarks/fit_rig_readings.py [--unit unit-2011 unit-2026]
       [--out src/tlfm/data/readings] [--workers 2] [--max-nfev 150]
 
 For each unit, `tlfm.identify` fits `FREE` (friction, the links' damping,
-rigidities and gauge gains) to the first
+link 1's rigidity, the gauges' gains and slopes) to the first
 part of its full-state LQR run, replayed with Quanser's controller as the
 rig ran it (`tlfm.quanser_lqr_controller`, 500 Hz, its 40 Hz and 2 Hz
 filters), and validates on the rest of the run, which the fit never saw:
@@ -36,16 +36,22 @@ from tlfm._files import write_json
 from tlfm.recordings.replays import RINGING_CUTOFF
 
 #: The fitted fields: the joints' viscous, Coulomb and breakaway friction,
-#: the links' damping, rigidities and gauge gains.  The rigidities carry the
-#: links' ringing frequencies (a fit of drive 1's inertia instead, with the
-#: data sheet's EI1, left link 1 ringing 7-13 % low in closed loop).  The
+#: the links' damping, link 1's rigidity, the gauges' gains and their slopes
+#: with their joint's angle (which start from `Recording.gauge_slopes`).  Link
+#: 2's rigidity keeps the data sheet's: at it, link 2's closed-loop mode
+#: rings within 0.4 % of both units' (5.5-5.6 Hz); freed, the fit softens
+#: the link to 0.26-0.29 N m^2, its mode 20-23 % low, for at most 0.06 off
+#: the RMS ratios (``--free`` with EI2 shows it).  Link 1's rigidity carries
+#: its ringing frequency (a fit of drive 1's inertia instead, with the data
+#: sheet's EI1, left link 1 ringing 7-13 % low in closed loop).  The
 #: breakaway levels act only above the Coulomb ones (max(stiction, coulomb)):
 #: they are fitted in a second stage, from the first stage's fit of the
 #: rest, starting from the torques the drives hold between moves
 #: (`hold_torques`) or above the fitted Coulomb levels, where the fit's
 #: steps see them.
 FREE = ("Beq1", "Beq2", "coulomb1", "coulomb2", "stiction1", "stiction2",
-        "zeta1", "zeta2", "gauge_gain1", "gauge_gain2", "EI1", "EI2")
+        "zeta1", "zeta2", "gauge_gain1", "gauge_gain2", "gauge_slope1", "gauge_slope2",
+        "EI1")
 
 CHANNELS = ("theta[0]", "theta[1]", "gauge[0]", "gauge[1]", "i_m[0]", "i_m[1]")
 
@@ -67,23 +73,16 @@ def split(unit):
 def hold_torques(rec, params):
     """The largest torque each drive holds, steady, between two moves [N m].
 
-    Per hold (from `tlfm.recordings.SETTLE_AFTER` after a step of the
-    reference to the next step), the mean measured current times the
+    Per hold (`Recording.holds`), the mean measured current times the
     drive's torque constant: with the hub off its reference and the current
     steady, what static friction holds.
     """
     ktg = tlfm.drives.drive_constants(params.as_dict())[0]
-    ref = np.array([rec[f"theta_ref[{i}]"] for i in range(2)])
-    steps = np.flatnonzero(np.any(np.diff(ref, axis=1) != 0.0, axis=0)) + 1
-    steps = [k for j, k in enumerate(steps) if j == 0 or k - steps[j - 1] > 1]
-    edges = [*steps, rec.time.size]
     held = np.zeros(2)
-    for start, end in zip(edges[:-1], edges[1:]):
-        window = (rec.time >= rec.time[start] + tlfm.recordings.SETTLE_AFTER) & (
-            np.arange(rec.time.size) < end)
-        if window.any():
-            current = np.array([rec[f"i_m[{i}]"][window].mean() for i in range(2)])
-            held = np.maximum(held, np.abs(current) * ktg)
+    for start, stop in rec.holds():
+        window = (rec.time >= start) & (rec.time < stop)
+        current = np.array([rec[f"i_m[{i}]"][window].mean() for i in range(2)])
+        held = np.maximum(held, np.abs(current) * ktg)
     return held
 
 
@@ -105,6 +104,14 @@ def main():
         start = time.perf_counter()
         free = args.free.split(",")
         params = tlfm.TLFMParameters.quanser_2dsfl()
+        # The gauges' slopes start from the line through their readings in
+        # the holds (`Recording.gauge_slopes`): from 0, the fit's first steps
+        # are too small to move the hubs' stops, and it ends there.
+        slopes = fit_part.gauge_slopes()
+        params = params.replace(**{f"gauge_slope{i}": slopes[i - 1] for i in (1, 2)
+                                   if f"gauge_slope{i}" in free})
+        print(f"== {unit}: the gauges read {slopes[0]:.2e}, {slopes[1]:.2e} rad per rad "
+              "of their joint in the holds")
         sticking = [f for f in free if f.startswith("stiction")]
         if sticking:
             # First without the breakaway levels, from the data sheet; then

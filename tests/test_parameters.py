@@ -63,10 +63,11 @@ NONNEGATIVE = ["Jh1", "Jh2", "mh2", "Mp", "Jp", "Beq1", "Beq2", "Km1", "Km2",
                "Kt1", "Kt2", "Jt1", "Jr2", "coulomb1", "coulomb2", "current_lag1",
                "current_lag2", "stiction1", "stiction2"]
 EFFICIENCY = ["eta_g1", "eta_g2", "eta_m1", "eta_m2"]
+SIGNED = ["gauge_slope1", "gauge_slope2"]
 
 
 def test_every_field_is_validated():
-    covered = (set(POSITIVE) | set(NONNEGATIVE) | set(EFFICIENCY)
+    covered = (set(POSITIVE) | set(NONNEGATIVE) | set(EFFICIENCY) | set(SIGNED)
                | {"zeta", "zeta1", "zeta2"})
     assert covered == set(TLFMParameters.field_names())
 

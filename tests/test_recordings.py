@@ -339,6 +339,34 @@ def test_window_moves_and_response(rec2011):
     assert np.array_equal(response.outputs[2], rec2011["theta[0]"])
     with pytest.raises(ValueError, match="holds 0 sample"):
         rec2011.window(30, 40)
+    # Holds: from half a second after each move's end to the next move's
+    # start, the moves of the two stages 2.5 s apart.
+    holds = rec2011.holds()
+    assert len(holds) == len(moves)
+    for (start, stop), before, after in zip(holds, moves, moves[1:] + (None,)):
+        assert start == pytest.approx(before.stop + tlfm.recordings.SETTLE_AFTER)
+        assert stop == (after.start if after else rec2011.time[-1])
+    with pytest.raises(ValueError, match="settle must be >= 0"):
+        rec2011.holds(settle=-1.0)
+
+
+def test_gauge_slopes_against_each_hold_s_mean(rec2011):
+    """Gauge 1 of the 2011 run, held at hub 1's -25 and +25 degrees: the
+    slope is the difference of the holds' mean readings over that of their
+    mean angles (two angles: the line through two clusters)."""
+    t, hub, gauge = rec2011.time, rec2011["theta[0]"], rec2011["gauge[0]"]
+    sides = {}
+    for a, b in rec2011.holds():
+        w = (t >= a) & (t < b) & (t >= rec2011.gauge_on[0])
+        sides.setdefault(np.sign(hub[w].mean()), []).append((hub[w].mean(),
+                                                             gauge[w].mean()))
+    (lo, hi) = (np.mean(sides[-1.0], axis=0), np.mean(sides[1.0], axis=0))
+    # Equal numbers of holds at each angle: the line passes the two means.
+    assert len(sides[-1.0]) == len(sides[1.0])
+    expected = (hi[1] - lo[1]) / (hi[0] - lo[0])
+    slope = rec2011.gauge_slopes()[0]
+    assert slope == pytest.approx(expected, rel=0.05)
+    assert -0.005 < slope < -0.002     # about -0.18 deg of reading over 50 deg
 
 
 # ----------------------------------------------------------------------

@@ -16,6 +16,7 @@ import pytest
 import control as ct
 
 import tlfm
+from tlfm.estimation.measurement import quanser_encoder_counts
 from tlfm.recordings import Recording, identify, replay, replay_metrics
 
 DT = 0.002
@@ -66,6 +67,26 @@ def test_a_recording_made_by_the_rig_loop_replays_to_itself(truth):
     # A wrong parameter does not: the check can fail.
     other = replay(rec, _controller(), truth.replace(coulomb1=0.5), n_modes=1)
     assert other.metrics.errors["theta[0]"]["rms"] > 1e-4
+
+
+def test_a_run_that_starts_off_zero_with_its_gauges_on_replays_to_itself(truth):
+    """The gauges read their slope times the hub angle (`gauge_rows`): a run
+    that starts at rest away from zero with both gauges on, each with its
+    own zero, replays to itself only if the replay's zeros allow for it."""
+    params = truth.replace(gauge_slope1=0.02, gauge_slope2=-0.03)
+    loop = tlfm.rig_loop(_controller(), params, n_modes=1, gauge_on=(None, None))
+    counts = quanser_encoder_counts(params)
+    theta0 = np.array([32000 * 2 * math.pi / counts[0], -16000 * 2 * math.pi / counts[1]])
+    t = np.arange(0, 1.0, DT)
+    ref = theta0[:, None] + np.vstack([np.where(t > 0.2, 0.1, 0.0), 0 * t])
+    # The controller's filter at rest on the hub angles (its steady state).
+    x0 = loop.initial_state(theta0, controller_state=theta0, gauge_zero=(1e-3, -2e-3))
+    made = loop.simulate(t, ref, x0)
+    rec = Recording(t, {n: made.outputs[k] for k, n in enumerate(loop.output_labels[:10])})
+    assert abs(rec["gauge[1]"][0] - (-0.03 * theta0[1] - 2e-3)) < 1e-12
+    again = replay(rec, _controller(), params, n_modes=1)
+    for name, e in again.metrics.errors.items():
+        assert e["rms"] < 1e-12, name
 
 
 def test_step_metrics_against_closed_forms():

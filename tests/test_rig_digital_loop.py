@@ -94,7 +94,8 @@ def test_small_motions_equal_pythoncontrols_discrete_closed_loop(smooth_rig, pat
 def test_sensors_read_the_rig_as_its_software_does(smooth_rig, path):
     ctrl = _pd()
     counts = (409600, 204800)
-    loop = tlfm.rig_loop(ctrl, smooth_rig.replace(gauge_gain1=1.3, gauge_gain2=0.8),
+    loop = tlfm.rig_loop(ctrl, smooth_rig.replace(gauge_gain1=1.3, gauge_gain2=0.8,
+                                                  gauge_slope1=0.02, gauge_slope2=-0.01),
                          encoder_counts=counts, gauge_on=(0.5, 0.1))
     T = np.arange(0, 1.2, DT)
     U = np.zeros((2, T.size))
@@ -109,12 +110,15 @@ def test_sensors_read_the_rig_as_its_software_does(smooth_rig, path):
         np.testing.assert_allclose(reading / step, np.round(reading / step), atol=1e-6)
         assert np.all(np.abs(reading - q[i]) <= 0.5 * step * (1 + 1e-9))
     # Gauges: L/3 w''(0) from the shapes' curvature at the root, times the gain,
-    # 0 before switch-on, then minus the mean of the readings before it.
+    # plus the slope times the gauge's own hub angle, 0 before switch-on,
+    # then minus the mean of the readings before it.
     model, p = loop.plant.model, loop.plant.model.params
     n = model.n_modes
-    for i, (gain, L, on) in enumerate(((1.3, p.L1, 0.5), (0.8, p.L2, 0.1))):
+    for i, (gain, slope, L, on) in enumerate(((1.3, 0.02, p.L1, 0.5),
+                                              (0.8, -0.01, p.L2, 0.1))):
         curvature = model.mode_shapes[i](0.0, derivative=2) / L ** 2
-        raw = gain * (L / 3) * (curvature @ q[2 + i * n:2 + (i + 1) * n])
+        raw = (gain * (L / 3) * (curvature @ q[2 + i * n:2 + (i + 1) * n])
+               + slope * q[i])
         before = T < on - 1e-9
         expected = np.where(before, 0.0, raw - raw[before].mean())
         np.testing.assert_allclose(_channel(loop, r, f"gauge[{i}]"), expected,

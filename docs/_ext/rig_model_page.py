@@ -312,12 +312,56 @@ def _unit_section(data, unit, lqr, sheet):
     data.figure(f"overlay-{key}", _overlay(unit, v0, runs["data sheet"].measured, runs))
     _parameters(data, key, reading, sheet)
     found = _errors(data, key, reading, runs)
-    found["holds"] = _holds(runs[f"reading {unit}"], 0)
+    found["holds"] = [_holds(runs[f"reading {unit}"], stage) for stage in (0, 1)]
     found["peak_times"] = {c: _peak_time(runs[f"reading {unit}"], c)
                            for c in ("i_m[0]", "i_m[1]")}
     found["free"] = tuple(reading["stderr"])
     found["params"] = params
     return found
+
+
+# ----------------------------------------------------------------------
+# The gauges at rest
+# ----------------------------------------------------------------------
+def _gauges_at_rest(data):
+    """Each unit's gauges in the holds of its whole run, by their joint's
+    angle, the slope those readings give (`Recording.gauge_slopes`) and the
+    fitted one."""
+    import tlfm
+    from tlfm.readings import quanser_reading
+
+    gains = tlfm.controllers.quanser_lqr_gains()
+    data.check(abs(gains[0, 1]) > gains[0, 0] > 0, "Quanser's law weighs gauge 1 more "
+               "than hub 1")
+    data["k_gauge1"] = num(gains[0, 1], 3).replace("-", "−")
+    data["k_hub1"] = num(gains[0, 0], 3)
+    rows = []
+    for unit in UNITS:
+        reading = quanser_reading(unit)
+        rec = _run(reading["fitted_on"]["run"])
+        slopes = rec.gauge_slopes()
+        t = rec.time
+        for i in (0, 1):
+            by_angle = {}
+            for a, b in rec.holds():
+                w = (t >= a) & (t < b) & (t >= (rec.gauge_on[i] or t[0]))
+                if w.any():
+                    ref = round(math.degrees(rec[f"theta_ref[{i}]"][w].mean()))
+                    by_angle.setdefault(ref, []).append(rec[f"gauge[{i}]"][w].mean())
+            data.check(len(by_angle) >= 2, f"{unit}'s gauge {i + 1} holds at two "
+                       "angles or more")
+            held = "; ".join(f"{ref:+d}°: ".replace("-", "−") + ", ".join(_deg(g) for g in values)
+                             for ref, values in sorted(by_angle.items()))
+            field = f"gauge_slope{i + 1}"
+            fitted = (_pm(float(reading["parameters"][field]),
+                          float(reading["stderr"][field]))
+                      if field in reading["stderr"] else "not fitted")
+            rows.append([unit, f"gauge {i + 1}", f"joint {i + 1}", held,
+                         num(slopes[i], 3), fitted])
+    data.table("gauges-at-rest", list_table(
+        ["unit", "gauge", "at the angle of", "mean reading in each hold",
+         "slope of the holds [rad/rad]", "fitted ± standard error [rad/rad]"],
+        rows, widths=[12, 10, 12, 40, 14, 18], css_class="results"))
 
 
 # ----------------------------------------------------------------------
@@ -337,58 +381,68 @@ HOLD_TOLERANCE = math.radians(0.05)
 
 
 def _peak_time(run, channel):
-    """When the measured and the simulated peak of a current come [s], and
-    the time since the last move's start then (of either stage)."""
+    """When the simulated and the measured peak of a current come [s], the
+    time since the last move's start then (of either stage), and the
+    current at that start [A]."""
     out = []
     starts = np.array([m.start for m in run.measured.moves()])
     for rec in (run.simulated, run.measured):
-        t = rec.time[int(np.argmax(np.abs(rec[channel])))]
+        k = int(np.argmax(np.abs(rec[channel])))
+        t = rec.time[k]
         before = starts[starts <= t]
-        out.append((float(t), float(t - before.max()) if before.size else math.nan))
+        if not before.size:
+            out.append((float(t), math.nan, math.nan))
+            continue
+        start = int(np.searchsorted(rec.time, before.max()))
+        out.append((float(t), float(t - before.max()), float(rec[channel][start])))
     return out
 
 
-def _hub_holds(found):
-    parts, worst = [], 0.0
+def _hub_holds(found, stage):
+    hub, parts, worst = stage + 1, [], 0.0
     for unit, f in found.items():
-        if not f["holds"]:
+        if not f["holds"][stage]:
             continue
-        sim, meas = np.array(f["holds"]).T
+        sim, meas = np.array(f["holds"][stage]).T
         worst = max(worst, float(np.abs(sim - meas).max()))
-        parts.append(f"on {unit} the rig's hub 1 held {_and(map(_deg, meas))} from "
+        parts.append(f"on {unit} the rig's hub {hub} held {_and(map(_deg, meas))} from "
                      f"its reference in the window's holds, the fitted model "
                      f"{_and(map(_deg, sim))}")
     if not parts or worst <= HOLD_TOLERANCE:
         return None
-    hub1 = [f"{num(f['ratios']['theta[0]'], 2)} on {u}" for u, f in found.items()]
-    worse = [u for u, f in found.items() if f["ratios"]["theta[0]"] > 1]
+    channel = f"theta[{stage}]"
+    ratios = [f"{num(f['ratios'][channel], 2)} on {u}" for u, f in found.items()]
+    worse = [u for u, f in found.items() if f["ratios"][channel] > 1]
     if worse:
-        hub1[-1] += (f": on {_and(worse)} Quanser's lumped model, which has no "
-                     "friction but its viscous damping, follows hub 1 better")
-    sticking = [u for u, f in found.items() if "stiction1" in f["free"]]
+        ratios[-1] += (f": on {_and(worse)} Quanser's lumped model, which has no "
+                       f"friction but its viscous damping, follows hub {hub} better")
+    sticking = [u for u, f in found.items() if f"stiction{hub}" in f["free"]]
     if sticking:
-        farther = [u for u, f in found.items() if f["holds"] and u in sticking
-                   and np.abs(np.array(f["holds"])[:, 0]).mean()
-                   > np.abs(np.array(f["holds"])[:, 1]).mean()]
-        levels = [f"{num(found[u]['params'].stiction1, 2)} N m breakaway against "
-                  f"{num(found[u]['params'].coulomb1, 2)} N m Coulomb on {u}"
-                  for u in sticking]
+        farther = [u for u, f in found.items() if f["holds"][stage] and u in sticking
+                   and np.abs(np.array(f["holds"][stage])[:, 0]).mean()
+                   > np.abs(np.array(f["holds"][stage])[:, 1]).mean()]
+        levels = [f"{num(getattr(found[u]['params'], f'stiction{hub}'), 2)} N m "
+                  f"breakaway against "
+                  f"{num(getattr(found[u]['params'], f'coulomb{hub}'), 2)} N m Coulomb "
+                  f"on {u}" for u in sticking]
         why = ("Its friction is viscous, Coulomb and breakaway (fitted "
                + _and(levels) + "), and a hub so braked stops where its torque "
-               "first falls below the breakaway level"
+               "first falls below the breakaway level and, once it slips, is "
+               "braked by the Coulomb level alone"
                + (f"; on {_and(farther)} the fitted hub stops farther from its "
                   "reference than the rig's" if farther else "")
-               + ": where the rig's hub stops is not set by the friction's levels "
-               "alone, as a backlash or a friction that depends on more than the "
-               "joint's rate would make it, and the model has neither.")
+               + ": where the rig's hub stops is not set by the friction's two levels "
+               "alone, as a friction that falls from its breakaway level over a "
+               "range of slow rates (a Stribeck curve), or a backlash, would make "
+               "it, and the model has neither.")
     else:
         why = ("Its friction is viscous and Coulomb, and a hub so braked stops "
                "where its torque falls below the Coulomb level; the rig's hub stops "
                "elsewhere, as a stiction above the Coulomb friction, or a backlash, "
                "would make it, and the fitted reading has neither.")
-    return ("**Hub 1 where it stops.**  Between moves " + "; ".join(parts)
+    return (f"**Hub {hub} where it stops.**  Between moves " + "; ".join(parts)
             + f": the model misses a hold by up to {_deg(worst)}.  " + why
-            + "  Hub 1's ratio fitted / lumped is " + _and(hub1) + ".")
+            + f"  Hub {hub}'s ratio fitted / lumped is " + _and(ratios) + ".")
 
 
 def _read(metrics, channel, which):
@@ -448,20 +502,24 @@ def _peak_bullet(found, c):
     said = []
     for u, f in off.items():
         s, m = f["peaks"][c]
-        (_, ds), (_, dm) = f["peak_times"][c]
+        (_, ds, i0s), (_, dm, i0m) = f["peak_times"][c]
         said.append(f"on {u} {num(s, 3)} A against the rig's {num(m, 3)} A "
                     f"({_signed_pct((s - m) / m)}), the rig's {num(dm, 2)} s and the "
-                    f"model's {num(ds, 2)} s after a move began")
+                    f"model's {num(ds, 2)} s after a move began, from "
+                    f"{num(i0m, 2)} A (rig) and {num(i0s, 2)} A (model) at the move's "
+                    f"start: a swing of {num(abs(m - i0m), 3)} A on the rig, "
+                    f"{num(abs(s - i0s), 3)} A in the model")
     return (f"**Drive {drive}'s peak current.**  The fitted model's peak is "
             + "; ".join(said) + f" (the target is {pct(PEAK_TARGET, 1)}).  Quanser's "
             f"controller commands drive {drive} from hub {drive}'s error, gauge "
             f"{drive}'s filtered reading and their rates, so its peak carries the "
-            f"link's swing as well as the hub's error: what the model misses of "
-            "either moves it.")
+            f"link's swing as well as the hub's error, and it starts from what the "
+            f"drive held before the move: where the model stops hub {drive} in the "
+            "hold before moves its peak even when the move's swing is right.")
 
 
 def _unexplained(data, found):
-    bullets = [_hub_holds(found)]
+    bullets = [_hub_holds(found, stage) for stage in (0, 1)]
     bullets += [_ringing_bullet(found, c) for c in ("gauge[0]", "gauge[1]")]
     bullets += [_peak_bullet(found, c) for c in ("i_m[0]", "i_m[1]")]
     for u, f in found.items():
@@ -473,8 +531,8 @@ def _unexplained(data, found):
     bullets = [b for b in bullets if b is not None]
     if not bullets:
         bullets.append("**Nothing the targets measure.**  The fitted readings meet "
-                       "every target on both units, and hub 1 holds where the rig's "
-                       f"does within {_deg(HOLD_TOLERANCE)}.")
+                       "every target on both units, and the hubs hold where the "
+                       f"rig's do within {_deg(HOLD_TOLERANCE)}.")
     data.table("unexplained", "\n\n".join(f"* {b}" for b in bullets) + "\n")
 
 
@@ -485,6 +543,7 @@ def generate(srcdir):
     data = PageData("rig_model")
     lqr = _replay(data)
     sheet = tlfm.TLFMParameters.quanser_2dsfl()
+    _gauges_at_rest(data)
     found = {unit: _unit_section(data, unit, lqr, sheet) for unit in UNITS}
     data["ratio_target"] = short(RATIO_TARGET)
     data["ringing_target"] = pct(RINGING_TARGET, 1)

@@ -88,6 +88,10 @@ READINGS = (
     (("gauge_gain1", "gauge_gain2"), r"1: the gauges read as calibrated (the "
      r"identified readings fit their gains, :doc:`rig_model`)",
      None),
+    (("gauge_slope1", "gauge_slope2"), r"0: the gauges read a straight link as "
+     r"zero at every angle (the rigs' do not; the identified readings fit the "
+     r"slope, :doc:`rig_model`)",
+     None),
     (("Kt1", "Kt2"), r":math:`K_{m1}`, :math:`K_{m2}`: Quanser gives one "
      r"constant for torque and back-EMF",
      lambda q: (q["Km1"], q["Km2"])),

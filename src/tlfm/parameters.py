@@ -125,6 +125,10 @@ FIELD_INFO = MappingProxyType({
                      "current source)"),
     "gauge_gain1": ("-", "gain of link 1's root strain gauge reading"),
     "gauge_gain2": ("-", "gain of link 2's root strain gauge reading"),
+    "gauge_slope1": ("rad/rad", "link 1's gauge reading per radian of joint 1's "
+                     "angle, the arm at rest"),
+    "gauge_slope2": ("rad/rad", "link 2's gauge reading per radian of joint 2's "
+                     "angle, the arm at rest"),
     "coulomb_speed": ("rad/s", "joint rate over which the Coulomb friction "
                        "reaches 76 % of its level (tanh regularisation)"),
     "Km1": ("V s/rad", "motor 1 back-EMF constant"),
@@ -151,8 +155,10 @@ DRIVE_FIELDS = ("Km1", "Km2", "Kt1", "Kt2", "Kg1", "Kg2", "Rm1", "Rm2",
                 "eta_g1", "eta_g2", "eta_m1", "eta_m2")
 
 #: The fields of the rig's instruments, which the arm's dynamics do not use:
-#: its current loops' lag and its strain gauges' gains (`tlfm.rig_loop`).
-RIG_FIELDS = ("current_lag1", "current_lag2", "gauge_gain1", "gauge_gain2")
+#: its current loops' lag and its strain gauges' gains and slopes
+#: (`tlfm.rig_loop`).
+RIG_FIELDS = ("current_lag1", "current_lag2", "gauge_gain1", "gauge_gain2",
+              "gauge_slope1", "gauge_slope2")
 
 #: The fields that define the arm's dynamics (every field but the drives' and
 #: the rig instruments').
@@ -211,6 +217,7 @@ _NONNEGATIVE = ("Jh1", "Jh2", "mh2", "Mp", "Jp", "Beq1", "Beq2",
                 "Km1", "Km2", "Kt1", "Kt2", "Jt1", "Jr2", "coulomb1", "coulomb2",
                 "current_lag1", "current_lag2", "stiction1", "stiction2")
 _EFFICIENCIES = ("eta_g1", "eta_g2", "eta_m1", "eta_m2")
+_SIGNED = ("gauge_slope1", "gauge_slope2")
 
 
 @dataclass(frozen=True)
@@ -282,6 +289,14 @@ class TLFMParameters:
         default): the rig's calibration of the strain as a deflection angle,
         relative to the model's :math:`\tfrac{L}{3} w''(0)`.  Used by
         `tlfm.rig_loop`.
+    gauge_slope1, gauge_slope2 : float
+        What each root gauge reads per radian of its own joint's angle with
+        the arm at rest [rad/rad], any sign (0 by default).  The rigs'
+        gauges read a static deflection that grows with that angle, the
+        same in every hold at the same angle, which the model's level, free
+        arm cannot have (its links are straight in every equilibrium): the
+        load of the cables that cross the joints, or the gauges' own
+        pick-up.  `tlfm.rig_loop` adds it to the reading, not to the arm.
     stiction1, stiction2 : float
         Breakaway friction torque of each joint [N m], >= 0 (0 by default):
         a joint at rest sticks while it is held by less than
@@ -352,6 +367,8 @@ class TLFMParameters:
     current_lag2: float = 0.0
     gauge_gain1: float = 1.0
     gauge_gain2: float = 1.0
+    gauge_slope1: float = 0.0
+    gauge_slope2: float = 0.0
     stiction1: float = 0.0
     stiction2: float = 0.0
 
@@ -361,6 +378,8 @@ class TLFMParameters:
         for name in _NONNEGATIVE:
             self._set(name, check_real(name, getattr(self, name),
                                        nonnegative=True))
+        for name in _SIGNED:
+            self._set(name, check_real(name, getattr(self, name)))
         for name in _EFFICIENCIES:
             value = check_real(name, getattr(self, name), positive=True,
                                upper=1.0, upper_inclusive=True)

@@ -11,8 +11,10 @@ At sample :math:`k`, in the order the rig's code runs it:
 
 1. the sensors read the arm at :math:`t_k`: each encoder its hub angle,
    quantised to its count (:math:`2\pi/(4096 K_g)` on the rig); each root
-   strain gauge :math:`g_i = \text{gain}_i\,\tfrac{L_i}{3} w_i''(0)` (the
-   strain calibrated as a deflection angle), read as 0 until the gauge is
+   strain gauge :math:`g_i = \text{gain}_i\,\tfrac{L_i}{3} w_i''(0) +
+   \text{slope}_i\,\theta_i` (the strain calibrated as a deflection angle,
+   and the static reading that grows with its joint's angle:
+   `gauge_rows`), read as 0 until the gauge is
    switched on at ``gauge_on[i]`` and then minus its mean over the samples
    before (the rig's bias removal);
 2. the controller reads the signals its inputs name (``theta_ref[i]``,
@@ -56,7 +58,7 @@ from ..parameters import QUANSER_2DSFL, TLFMParameters
 from ..sampling import rk4_substeps, sampled
 from .stepping import ArmStepper
 
-__all__ = ["RigLoop", "rig_loop", "RIG_CHANNELS", "RIG_INPUTS", "RIG_STEP"]
+__all__ = ["RigLoop", "rig_loop", "gauge_rows", "RIG_CHANNELS", "RIG_INPUTS", "RIG_STEP"]
 
 #: What a rig controller may read: the reference, the encoders, the gauges.
 RIG_INPUTS = tuple(indexed("theta_ref", 2) + indexed("theta", 2) + indexed("gauge", 2))
@@ -69,6 +71,48 @@ RIG_CHANNELS = tuple(indexed("theta_ref", 2) + indexed("theta", 2)
 #: 60 Hz (h omega < 0.2) and the friction's stick and slip changes are
 #: resolved to half a millisecond.
 RIG_STEP = 5e-4
+
+
+def gauge_rows(model, params):
+    r"""The rows that give what the rig's root gauges read, before bias removal.
+
+    .. math:: g_i = \text{gain}_i\,\tfrac{L_i}{3} w_i''(0)
+              + \text{slope}_i\,\theta_i,
+
+    the strain calibrated as a deflection angle (``gauge_gain1``,
+    ``gauge_gain2``), plus the static reading that grows with the gauge's
+    own joint angle (``gauge_slope1``, ``gauge_slope2``; see
+    `tlfm.TLFMParameters`).  Linear in the arm's coordinates :math:`q`.
+
+    Parameters
+    ----------
+    model : TLFMModel
+        The arm.
+    params : mapping
+        The rig's parameters, with ``gauge_gain1``, ``gauge_gain2``,
+        ``gauge_slope1`` and ``gauge_slope2``.
+
+    Returns
+    -------
+    ndarray, shape (2, nq)
+        :math:`g = G q`.
+
+    Examples
+    --------
+    >>> import numpy as np, tlfm
+    >>> from tlfm.loops.rig import gauge_rows
+    >>> from tlfm.estimation.measurement import root_strain_map
+    >>> p = tlfm.TLFMParameters.quanser_2dsfl().replace(gauge_gain1=2.0, gauge_slope2=-0.01)
+    >>> model = tlfm.TLFMModel(p)
+    >>> G, strain = gauge_rows(model, p.as_dict()), root_strain_map(model)
+    >>> bool(np.allclose(G[0], 2.0 * strain[0])), float(G[1, 1] - strain[1, 1])
+    (True, -0.01)
+    """
+    gain = np.array([params["gauge_gain1"], params["gauge_gain2"]])
+    rows = gain[:, None] * root_strain_map(model)
+    # q starts with the joint angles theta_1, theta_2.
+    rows[[0, 1], [0, 1]] += [params["gauge_slope1"], params["gauge_slope2"]]
+    return rows
 
 
 class _Controller:
@@ -212,9 +256,10 @@ class RigLoop(CheckedParams, NonlinearIOSystem):
         controller_state : array_like, optional
             The controller's state; zero (its filters at rest) if None.
         gauge_zero : array_like, shape (2,), default (0, 0)
-            For a gauge on from the start (``gauge_on`` None): its reading
-            with the link straight [rad] (the zero an earlier bias removal
-            left it).
+            For a gauge on from the start (``gauge_on`` None): what it adds
+            to `gauge_rows` :math:`G q` [rad] (the zero an earlier bias
+            removal left it; its reading with the links straight at zero
+            hub angles).
 
         Returns
         -------
@@ -244,13 +289,12 @@ class RigLoop(CheckedParams, NonlinearIOSystem):
         if params is self._params:
             return self._const
         model = self.plant.model_for(params)
-        gain = np.array([params["gauge_gain1"], params["gauge_gain2"]])
         lag = np.array([params["current_lag1"], params["current_lag2"]])
         # exp(-dt / lag), 0 for an ideal current source (lag 0).
         decay = np.where(lag > 0, np.exp(-self.dt / np.where(lag > 0, lag, 1.0)), 0.0)
         self._params = params
-        self._const = (model, gain[:, None] * root_strain_map(model),
-                       drive_constants(params)[0], lag, decay)
+        self._const = (model, gauge_rows(model, params), drive_constants(params)[0],
+                       lag, decay)
         return self._const
 
     def _gauges(self, t, q, bias_sum, rows):
@@ -436,8 +480,9 @@ def rig_loop(controller, params=None, *, dt=QUANSER_2DSFL["sample_rate"] ** -1,
     params : TLFMParameters or TLFMPlant, optional
         The rig; `TLFMParameters.quanser_2dsfl` if None.  Its drive
         constants give the torque per ampere, ``current_lag1``,
-        ``current_lag2`` the drives' lag and ``gauge_gain1``,
-        ``gauge_gain2`` the gauges' gains.
+        ``current_lag2`` the drives' lag, ``gauge_gain1``,
+        ``gauge_gain2`` the gauges' gains and ``gauge_slope1``,
+        ``gauge_slope2`` their slopes (`gauge_rows`).
     dt : float, default 0.002
         The loop's sample time [s] (Quanser's 500 Hz).
     n_modes : int, default 2

@@ -59,8 +59,8 @@ __all__ = ["identify", "Identification", "DEFAULT_FREE", "DEFAULT_BOUNDS", "SCAL
 #: fit of drive 1's inertia and link 1's damping instead of the rigidities
 #: leaves it 7-13 % low) and every current closer than Quanser's lumped
 #: model (``benchmarks/fit_rig_readings.py --free``; the readings of
-#: `tlfm.TLFMParameters.quanser_2dsfl` also fit the links' damping and
-#: gauge gains).
+#: `tlfm.TLFMParameters.quanser_2dsfl` also fit the breakaway friction,
+#: the links' damping and the gauges' gains and slopes).
 DEFAULT_FREE = ("Beq1", "Beq2", "coulomb1", "coulomb2", "EI1", "EI2")
 
 #: The forward-difference step of the Jacobian, relative to each free
@@ -79,6 +79,7 @@ DEFAULT_BOUNDS = {
     "Jp": (0.0, 0.01), "gauge_gain1": (0.2, 5.0), "gauge_gain2": (0.2, 5.0),
     "current_lag1": (0.0, 0.02), "current_lag2": (0.0, 0.02),
     "stiction1": (0.0, 5.0), "stiction2": (0.0, 1.0),
+    "gauge_slope1": (-0.05, 0.05), "gauge_slope2": (-0.05, 0.05),
 }
 
 #: The scale of a free field whose starting value is 0 (its unit's typical
@@ -86,7 +87,7 @@ DEFAULT_BOUNDS = {
 SCALES = {"coulomb1": 1.0, "coulomb2": 0.1, "Jt1": 0.1, "Jh2": 1e-3, "Jr2": 1e-3,
           "zeta1": 0.01, "zeta2": 0.01, "zeta": 0.01, "Mp": 0.1, "Jp": 1e-4,
           "current_lag1": 1e-3, "current_lag2": 1e-3, "Beq1": 1.0, "Beq2": 0.1,
-          "stiction1": 1.0, "stiction2": 0.1}
+          "stiction1": 1.0, "stiction2": 0.1, "gauge_slope1": 1e-3, "gauge_slope2": 1e-3}
 
 
 @dataclass(frozen=True)

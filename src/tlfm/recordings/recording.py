@@ -16,6 +16,7 @@ import numpy as np
 import control as ct
 
 from .._files import atomic_write, write_text
+from .._labels import HOLD_SETTLE
 from .._validation import check_real
 from ._checks import CHANNELS, DATA_FOLDER, channel_unit, check_signal, check_time
 
@@ -336,6 +337,95 @@ class Recording:
                 found.append(Move(stage, float(self._time[a]), float(self._time[b]),
                                   float(ref[a]), float(ref[b])))
         return tuple(sorted(found, key=lambda m: (m.start, m.stage)))
+
+    def holds(self, settle=HOLD_SETTLE):
+        """The stretches where both stages hold still on their references.
+
+        Parameters
+        ----------
+        settle : float, default `tlfm.recordings.SETTLE_AFTER`
+            How long after a move's end a hold begins [s], >= 0.
+
+        Returns
+        -------
+        tuple of (float, float)
+            ``(start, stop)`` [s]: from ``settle`` after the end of the
+            moves before to the start of the next move (or the run's end),
+            with no stage moving between; the run's start counts as the end
+            of a move.  Empty without references.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from tlfm.recordings import Recording
+        >>> t = np.arange(12.0)
+        >>> rec = Recording(t, {"theta_ref[0]": np.clip(t - 3, 0, 2),
+        ...                     "theta_ref[1]": np.clip(t - 8, 0, 1)})
+        >>> rec.holds(settle=1.0)
+        ((1.0, 3.0), (6.0, 8.0), (10.0, 11.0))
+        """
+        settle = check_real("settle", settle, nonnegative=True)
+        if not any(f"theta_ref[{i}]" in self._data for i in (0, 1)):
+            return ()
+        found, ready = [], float(self._time[0]) + settle
+        for move in self.moves():
+            if move.start > ready:
+                found.append((ready, move.start))
+            ready = max(ready, move.stop + settle)
+        if float(self._time[-1]) > ready:
+            found.append((ready, float(self._time[-1])))
+        return tuple(found)
+
+    def gauge_slopes(self, settle=HOLD_SETTLE):
+        """What each gauge reads at rest per radian of its joint's angle.
+
+        The slope of the least-squares line through the holds' mean
+        readings of ``gauge[i]`` against their mean ``theta[i]``
+        (`holds`): a lab's first look at a static reading that a level,
+        free arm, whose links are straight at rest, cannot give
+        (`tlfm.TLFMParameters` ``gauge_slope1``, ``gauge_slope2``).
+
+        Parameters
+        ----------
+        settle : float, default `tlfm.recordings.SETTLE_AFTER`
+            As `holds`.
+
+        Returns
+        -------
+        tuple of float
+            One per gauge [rad/rad]; NaN for a gauge the run lacks or whose
+            holds are at fewer than two angles.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from tlfm.recordings import Recording
+        >>> t = np.arange(0.0, 10.0, 0.5)
+        >>> ref = np.where(t < 5, -0.4, 0.4)
+        >>> rec = Recording(t, {"theta_ref[0]": ref, "theta[0]": ref,
+        ...                     "gauge[0]": 1e-3 - 3e-3 * ref})
+        >>> [round(s, 6) for s in rec.gauge_slopes()]
+        [-0.003, nan]
+        """
+        windows = [(self._time >= a) & (self._time < b) for a, b in self.holds(settle)]
+        slopes = []
+        for i in (0, 1):
+            angle, gauge = self._data.get(f"theta[{i}]"), self._data.get(f"gauge[{i}]")
+            if angle is None or gauge is None:
+                slopes.append(float("nan"))
+                continue
+            # A gauge reads 0 until it is switched on: only its holds after.
+            on = self.gauge_on[i]
+            live = self._time >= on if on is not None else np.ones(self._time.size, bool)
+            points = np.array([(angle[w & live].mean(), gauge[w & live].mean())
+                               for w in windows if (w & live).any()]).reshape(-1, 2)
+            spread = points[:, 0] - points[:, 0].mean() if len(points) else points[:, 0]
+            if len(points) < 2 or not np.any(np.abs(spread) > 0):
+                slopes.append(float("nan"))
+                continue
+            slopes.append(float(spread @ (points[:, 1] - points[:, 1].mean())
+                                / (spread @ spread)))
+        return tuple(slopes)
 
     def to_response(self):
         """The channels as a python-control time response (for plotting).

@@ -32,7 +32,7 @@ from ..analysis.ringing import free_decay, modal_decays, ringing_bands
 from ..arm import TLFMPlant
 from ..drives import QUANSER_CURRENT_LIMIT, quanser_lumped_stage
 from ..estimation.measurement import quanser_encoder_counts
-from ..loops.rig import RIG_CHANNELS, rig_loop
+from ..loops.rig import RIG_CHANNELS, gauge_rows, rig_loop
 from ..metrics import settling_time
 from ..parameters import TLFMParameters
 from .recording import CHANNELS, Recording
@@ -562,7 +562,11 @@ def replay(recording, controller, params=None, *, n_modes=2, mode_shapes="clampe
                     i_max=i_max, gauge_on=gauge_on, gauge_quantum=gauge_quantum,
                     substeps=substeps, name="replay")
     theta0 = np.array([recording["theta[0]"][0], recording["theta[1]"][0]])
-    zero = [recording[f"gauge[{i}]"][0] if f"gauge[{i}]" in recording.channels
+    # A gauge on from the start reads its first measured value with the
+    # links straight: its zero is that value less what the gauge reads at
+    # the first hub angles (its slope).
+    at_rest = gauge_rows(loop.plant.model, loop.params)[:, :2] @ theta0
+    zero = [recording[f"gauge[{i}]"][0] - at_rest[i] if f"gauge[{i}]" in recording.channels
             and gauge_on[i] is None else 0.0 for i in (0, 1)]
     x0 = loop.initial_state(theta0, gauge_zero=zero)
     if controller_state == "steady":
