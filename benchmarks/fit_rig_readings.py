@@ -2,6 +2,7 @@
 
 Run:  python benchmarks/fit_rig_readings.py [--unit unit-2011 unit-2026]
       [--out src/tlfm/data/readings] [--workers 2] [--max-nfev 150]
+      [--free F1,F2,...] [--stribeck-starts 0.1,0.3,1.0]
 
 For each unit, `tlfm.identify` fits `FREE` (friction, the links' damping,
 link 1's rigidity, the gauges' gains and slopes) to the first
@@ -35,23 +36,31 @@ import tlfm
 from tlfm._files import write_json
 from tlfm.recordings.replays import RINGING_CUTOFF
 
-#: The fitted fields: the joints' viscous, Coulomb and breakaway friction,
-#: the links' damping, link 1's rigidity, the gauges' gains and their slopes
-#: with their joint's angle (which start from `Recording.gauge_slopes`).  Link
-#: 2's rigidity keeps the data sheet's: at it, link 2's closed-loop mode
-#: rings within 0.4 % of both units' (5.5-5.6 Hz); freed, the fit softens
-#: the link to 0.26-0.29 N m^2, its mode 20-23 % low, for at most 0.06 off
-#: the RMS ratios (``--free`` with EI2 shows it).  Link 1's rigidity carries
-#: its ringing frequency (a fit of drive 1's inertia instead, with the data
-#: sheet's EI1, left link 1 ringing 7-13 % low in closed loop).  The
-#: breakaway levels act only above the Coulomb ones (max(stiction, coulomb)):
-#: they are fitted in a second stage, from the first stage's fit of the
-#: rest, starting from the torques the drives hold between moves
+#: The fitted fields: the joints' viscous, Coulomb and breakaway friction
+#: and Stribeck speeds, the links' damping, link 1's rigidity, the gauges'
+#: gains and their slopes with their joint's angle (which start from
+#: `Recording.gauge_slopes`).  Link 2's rigidity keeps the data sheet's: at
+#: it, link 2's closed-loop mode rings within 0.4 % of both units' (5.5-5.6
+#: Hz); freed, the fit softens the link to 0.26-0.29 N m^2, its mode 20-23 %
+#: low, for at most 0.06 off the RMS ratios (``--free`` with EI2 shows it).
+#: Link 1's rigidity carries its ringing frequency (a fit of drive 1's
+#: inertia instead, with the data sheet's EI1, left link 1 ringing 7-13 %
+#: low in closed loop).  The breakaway levels and the Stribeck speeds act
+#: only above the Coulomb levels (max(stiction, coulomb)): they are fitted
+#: in a second stage, from the first stage's fit of the rest, the breakaway
+#: levels starting from the torques the drives hold between moves
 #: (`hold_torques`) or above the fitted Coulomb levels, where the fit's
-#: steps see them.
+#: steps see them, the Stribeck speeds from each of `STRIBECK_STARTS`.
 FREE = ("Beq1", "Beq2", "coulomb1", "coulomb2", "stiction1", "stiction2",
-        "zeta1", "zeta2", "gauge_gain1", "gauge_gain2", "gauge_slope1", "gauge_slope2",
-        "EI1")
+        "stribeck_speed1", "stribeck_speed2", "zeta1", "zeta2", "gauge_gain1",
+        "gauge_gain2", "gauge_slope1", "gauge_slope2", "EI1")
+
+#: Where the fit's second stage starts the joints' Stribeck speeds [rad/s]:
+#: one fit from each, from a tenth of the moves' rates to the moves' own
+#: (about 1 rad/s).  On both units the fitted window's cost falls from one
+#: start to the next (0.46, 0.33, 0.30 on unit 2011; 0.142, 0.138, 0.137 on
+#: unit 2026), and each fit ends near its start.
+STRIBECK_STARTS = (0.1, 0.3, 1.0)
 
 CHANNELS = ("theta[0]", "theta[1]", "gauge[0]", "gauge[1]", "i_m[0]", "i_m[1]")
 
@@ -95,6 +104,8 @@ def main():
     parser.add_argument("--max-nfev", type=int, default=150)
     parser.add_argument("--free", default=",".join(FREE),
                         help="comma-separated fields to fit")
+    parser.add_argument("--stribeck-starts", default=",".join(map(str, STRIBECK_STARTS)),
+                        help="comma-separated starts of the Stribeck speeds [rad/s]")
     args = parser.parse_args()
     if not os.path.isdir(args.out):
         parser.error(f"--out: no such directory {args.out!r}")
@@ -112,7 +123,7 @@ def main():
                                    if f"gauge_slope{i}" in free})
         print(f"== {unit}: the gauges read {slopes[0]:.2e}, {slopes[1]:.2e} rad per rad "
               "of their joint in the holds")
-        sticking = [f for f in free if f.startswith("stiction")]
+        sticking = [f for f in free if f.startswith(("stiction", "stribeck_speed"))]
         if sticking:
             # First without the breakaway levels, from the data sheet; then
             # all of FREE from there, each breakaway level starting above
@@ -128,9 +139,24 @@ def main():
             params = params.replace(**{
                 f"stiction{i}": max(float(held[i - 1]), 1.25 * getattr(params, f"coulomb{i}"))
                 for i in (1, 2)})
-        fit = tlfm.identify([(fit_part, lqr)], free=free, params=params,
-                            validation=[(check_part, lqr)], workers=args.workers,
-                            max_nfev=args.max_nfev)
+        # The second stage (or the only one), from each start of the
+        # Stribeck speeds when they are free: the fit barely moves them from
+        # where it starts (its steps are too small for where the hubs stop
+        # to change), so it starts from each of STRIBECK_STARTS and keeps
+        # the lowest cost on the fitted window.
+        speeds = [f for f in free if f.startswith("stribeck_speed")]
+        fit = None
+        starts = [float(v) for v in args.stribeck_starts.split(",")]
+        for speed in starts if speeds else (None,):
+            trial = tlfm.identify([(fit_part, lqr)], free=free,
+                                  params=params.replace(**{f: speed for f in speeds}),
+                                  validation=[(check_part, lqr)], workers=args.workers,
+                                  max_nfev=args.max_nfev)
+            if speeds:
+                print(f"== {unit}: Stribeck speeds from {speed:g} rad/s: cost "
+                      f"{trial.optimizer.cost:.6g}")
+            if fit is None or trial.optimizer.cost < fit.optimizer.cost:
+                fit = trial
         seconds = time.perf_counter() - start
         print(f"== {unit}: fit {fit_part.time[0]:.1f}-{fit_part.time[-1]:.1f} s, "
               f"validation {check_part.time[0]:.1f}-{check_part.time[-1]:.1f} s, "

@@ -61,7 +61,8 @@ POSITIVE = ["L1", "L2", "m1", "m2", "EI1", "EI2", "Kg1", "Kg2", "Rm1", "Rm2",
             "coulomb_speed", "gauge_gain1", "gauge_gain2"]
 NONNEGATIVE = ["Jh1", "Jh2", "mh2", "Mp", "Jp", "Beq1", "Beq2", "Km1", "Km2",
                "Kt1", "Kt2", "Jt1", "Jr2", "coulomb1", "coulomb2", "current_lag1",
-               "current_lag2", "stiction1", "stiction2"]
+               "current_lag2", "stiction1", "stiction2", "stribeck_speed1",
+               "stribeck_speed2"]
 EFFICIENCY = ["eta_g1", "eta_g2", "eta_m1", "eta_m2"]
 SIGNED = ["gauge_slope1", "gauge_slope2"]
 

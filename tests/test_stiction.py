@@ -142,14 +142,92 @@ def test_no_stiction_keeps_the_coulomb_model_bit_for_bit(path, level):
     assert not m1.has_stiction
 
 
+#: Joint 1's Stribeck speed for the tests of the sliding friction's curve
+#: [rad/s]: its level at 0.3 rad/s is F_c + (F_s - F_c) e^-1.
+STRIBECK = dict(stribeck_speed1=0.3, stribeck_speed2=0.5)
+
+
+def test_a_sliding_joint_decelerates_along_the_stribeck_curve(path):
+    """Joint 1 sliding at 0.6 rad/s with no torque: a rigid body braked by
+    F_k(v) = F_c + (F_s - F_c) exp(-(v / v_S)^2), J dv/dt = -F_k(v), solved
+    here as one scalar equation by scipy (independent of the arm's code),
+    until it stops, and stays stopped (0 torque is within any breakaway
+    level).  The links flex as the braking grows: bound a hundredth of the
+    rate change.  Joint 2 sticks.  Defects: the Coulomb level alone (it
+    would stop later, at 0.6 J / F_c), the level of the step's end rate
+    misapplied, the curve's speed in the wrong units."""
+    from scipy.integrate import solve_ivp
+    p = tlfm.TLFMParameters.paper().replace(**STIFF, **STRIBECK)
+    w0 = 0.6
+    times, X, J, nq = _run(p, w0, [0.0, 0.0], 0.8)
+    fc, fs, vs = p.coulomb1, p.stiction1, p.stribeck_speed1
+
+    def brake(t, v):
+        return [-(fc + (fs - fc) * np.exp(-(v[0] / vs) ** 2)) / J]
+
+    def stopped(t, v):
+        return v[0]
+    stopped.terminal = True
+    sol = solve_ivp(brake, (0, times[-1]), [w0], events=stopped, rtol=1e-10,
+                    atol=1e-12, dense_output=True)
+    t_stop = sol.t_events[0][0]
+    assert t_stop < 0.9 * w0 * J / fc                    # sooner than Coulomb alone
+    moving = times < t_stop
+    assert_within(X[moving, nq], sol.sol(times[moving])[0], 1e-2 * w0, "joint 1 rate")
+    assert np.all(X[times > t_stop + 2e-3, nq] == 0.0)
+    assert np.all(X[:, nq + 1] == 0.0)
+
+
+def test_the_stribeck_curve_on_both_paths_and_in_the_continuous_law():
+    """ModelMatrices.sliding_friction is the curve F_c + (F_s - F_c)
+    exp(-(v / v_S)^2) (closed form here); the continuous law approaches it
+    beyond a few v_s (its tanh within 1e-9) and never exceeds F_s; a
+    Stribeck speed of 0 leaves the narrow peak of the default law."""
+    p = tlfm.TLFMParameters.quanser_2dsfl().replace(coulomb1=0.3, stiction1=0.8,
+                                                    coulomb2=0.05, stiction2=0.2,
+                                                    stribeck_speed1=0.2)
+    m = tlfm.TLFMModel(p, n_modes=1).matrices
+    rates = np.linspace(-1.0, 1.0, 401)
+    v = np.stack([rates, rates], axis=-1)
+    k = m.sliding_friction(v)
+    np.testing.assert_allclose(k[:, 0], 0.3 + 0.5 * np.exp(-(rates / 0.2) ** 2),
+                               rtol=1e-14)
+    np.testing.assert_array_equal(k[:, 1], 0.05)          # joint 2: Coulomb alone
+    f = friction_torques(m, v)
+    fast = np.abs(rates) > 21 * p.coulomb_speed           # tanh within 1e-18
+    np.testing.assert_allclose(f[fast, 0], np.sign(rates[fast]) * k[fast, 0],
+                               rtol=1e-12)
+    assert np.all(np.abs(f) <= m.static_friction * (1 + 4 * EPS))
+    plain = tlfm.TLFMModel(p.replace(stribeck_speed1=0.0), n_modes=1).matrices
+    np.testing.assert_array_equal(f[:, 1], friction_torques(plain, v)[:, 1])
+
+
 @pytest.mark.skipif(not _compiled.enabled(), reason="compiled core off")
-def test_compiled_and_numpy_steps_agree_with_stiction(monkeypatch):
+def test_compiled_continuous_law_has_the_stribeck_curve(monkeypatch):
+    p = tlfm.TLFMParameters.quanser_2dsfl().replace(coulomb1=0.3, stiction1=0.8,
+                                                    coulomb2=0.05, stiction2=0.2,
+                                                    stribeck_speed1=0.2,
+                                                    coulomb_speed=0.02)
+    model = tlfm.TLFMModel(p, n_modes=1)
+    rng = np.random.default_rng(5)
+    x = np.zeros((60, 2 * model.nq))
+    x[:, model.nq:model.nq + 2] = rng.uniform(-0.8, 0.8, (60, 2))
+    _, g_c = model.compiled_kernel().mass_and_forces(x)
+    monkeypatch.setenv(_compiled.ENV_VAR, "0")
+    _, g_n = model.mass_and_forces(x)
+    scale = np.abs(g_n).max(axis=-1, keepdims=True)
+    assert np.all(np.abs(g_c - g_n) <= 64 * EPS * scale)
+
+
+@pytest.mark.skipif(not _compiled.enabled(), reason="compiled core off")
+@pytest.mark.parametrize("curve", [{}, STRIBECK], ids=["two levels", "stribeck"])
+def test_compiled_and_numpy_steps_agree_with_stiction(monkeypatch, curve):
     """Both paths through a stick, a breakaway and a slip (joint 1 pushed by
     a ramp through its breakaway level): the same stick/slip decisions and
     states within the rounding of the impulse's solves, bounded as in
     conftest.solve_rtol, accumulated over the steps."""
     from tlfm.loops.stepping import ArmStepper
-    p = tlfm.TLFMParameters.paper().replace(**STIFF)
+    p = tlfm.TLFMParameters.paper().replace(**STIFF, **curve)
     arm = tlfm.plant(p, n_modes=1)
     nq = arm.model.nq
     dt, substeps = 2e-3, 40
@@ -236,9 +314,11 @@ def test_continuous_law_peaks_at_the_breakaway_level(path):
     np.testing.assert_allclose(g[:, 1], -f[:, 1], rtol=0, atol=16 * EPS * 0.8)
 
 
-def test_rest_linearization_sees_the_stribeck_slope():
+@pytest.mark.parametrize("curve", [{}, STRIBECK], ids=["peak", "stribeck speed"])
+def test_rest_linearization_sees_the_stribeck_slope(curve):
     p = tlfm.TLFMParameters.quanser_2dsfl().replace(coulomb1=0.3, stiction1=0.8,
-                                                    coulomb2=0.05, stiction2=0.2)
+                                                    coulomb2=0.05, stiction2=0.2,
+                                                    **curve)
     model = tlfm.TLFMModel(p, n_modes=1)
     nq = model.nq
     A, _ = model.rest_linearization(np.zeros(nq))

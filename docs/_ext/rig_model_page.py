@@ -421,20 +421,31 @@ def _hub_holds(found, stage):
         farther = [u for u, f in found.items() if f["holds"][stage] and u in sticking
                    and np.abs(np.array(f["holds"][stage])[:, 0]).mean()
                    > np.abs(np.array(f["holds"][stage])[:, 1]).mean()]
-        levels = [f"{num(getattr(found[u]['params'], f'stiction{hub}'), 2)} N m "
-                  f"breakaway against "
-                  f"{num(getattr(found[u]['params'], f'coulomb{hub}'), 2)} N m Coulomb "
-                  f"on {u}" for u in sticking]
+        curved = [u for u in sticking if getattr(found[u]["params"],
+                                                 f"stribeck_speed{hub}") > 0]
+        levels = []
+        for u in sticking:
+            q = found[u]["params"]
+            speed = getattr(q, f"stribeck_speed{hub}")
+            levels.append(f"{num(getattr(q, f'stiction{hub}'), 2)} N m breakaway "
+                          f"against {num(getattr(q, f'coulomb{hub}'), 2)} N m Coulomb"
+                          + (f", the one falling to the other over "
+                             f"{num(speed, 2)} rad/s" if speed > 0 else "")
+                          + f" on {u}")
+        missing = ("a backlash, or a friction with a state of its own (the "
+                   "pre-sliding of a bristle model), would make it, and the model "
+                   "has neither" if curved else
+                   "a friction that falls from its breakaway level over a range of "
+                   "slow rates (a Stribeck curve), or a backlash, would make it, and "
+                   "the model has neither")
         why = ("Its friction is viscous, Coulomb and breakaway (fitted "
                + _and(levels) + "), and a hub so braked stops where its torque "
                "first falls below the breakaway level and, once it slips, is "
-               "braked by the Coulomb level alone"
+               "braked by the level of its rate"
                + (f"; on {_and(farther)} the fitted hub stops farther from its "
                   "reference than the rig's" if farther else "")
-               + ": where the rig's hub stops is not set by the friction's two levels "
-               "alone, as a friction that falls from its breakaway level over a "
-               "range of slow rates (a Stribeck curve), or a backlash, would make "
-               "it, and the model has neither.")
+               + ": where the rig's hub stops is not set by the friction's levels "
+               "alone, as " + missing + ".")
     else:
         why = ("Its friction is viscous and Coulomb, and a hub so braked stops "
                "where its torque falls below the Coulomb level; the rig's hub stops "
@@ -482,8 +493,17 @@ def _ringing_bullet(found, c):
     fitted = [u for u in measured if f"EI{link}" in found[u]["free"]]
     why = []
     if fixed:
+        sheet = []
+        for u in fixed:
+            s, m = ringing(found[u]["sheet"], c)
+            if not math.isnan(s):
+                sheet.append(f"on {u} {num(s, 3)} Hz ({_signed_pct((s - m) / m)})")
         why.append(f"``EI{link}`` is not among the fitted fields of {_and(fixed)}, "
-                   "so there the link keeps the data sheet's stiffness")
+                   "so there the link keeps the data sheet's stiffness"
+                   + (", with which the data sheet's arm, without the fitted "
+                      "friction, damping and gauges, rings " + _and(sheet)
+                      + ": what moves the frequency is among what the fit "
+                      "changed around the link" if sheet else ""))
     if fitted:
         why.append(f"``EI{link}`` is fitted on {_and(fitted)}, and the fit, which "
                    "weighs the hubs, the gauges and the currents together over the "

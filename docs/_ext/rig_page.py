@@ -79,6 +79,10 @@ READINGS = (
      r"Coulomb level (the identified readings fit a higher breakaway level, "
      r":doc:`rig_model`)",
      None),
+    (("stribeck_speed1", "stribeck_speed2"), r"0: a sliding joint's friction is "
+     r"at the Coulomb level as soon as it moves (the identified readings fit a "
+     r"Stribeck speed, :doc:`rig_model`)",
+     None),
     (("coulomb_speed",), "the package's default: the joint rate over which the "
      "Coulomb friction's sign is smoothed",
      None),

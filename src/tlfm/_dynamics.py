@@ -77,6 +77,10 @@ class ModelMatrices:
     static_friction : ndarray, shape (2,)
         The breakaway (static) friction levels :math:`F_{s,i} =
         \max(\text{stiction}_i, F_{c,i})` [N m].
+    stribeck_speeds : ndarray, shape (2,)
+        The joints' Stribeck speeds :math:`v_{S,i}` [rad/s] (0: the sliding
+        friction is at the Coulomb level as soon as the joint moves;
+        `sliding_friction`).
 
     Examples
     --------
@@ -106,6 +110,7 @@ class ModelMatrices:
     coulomb_speed: float
     D_rest: np.ndarray
     static_friction: np.ndarray
+    stribeck_speeds: np.ndarray
 
     @property
     def has_friction(self):
@@ -121,6 +126,42 @@ class ModelMatrices:
     def has_stiction(self):
         """Whether a joint's breakaway level exceeds its Coulomb level."""
         return bool((self.static_friction > self.friction).any())
+
+    def sliding_friction(self, rate):
+        r"""The friction level a joint slides against at ``rate`` [N m].
+
+        .. math:: F_{k,i}(\dot\theta_i) = F_{c,i} + (F_{s,i} - F_{c,i})\,
+                  e^{-(\dot\theta_i / v_{S,i})^2},
+
+        the Stribeck curve from the breakaway level at rest to the Coulomb
+        level, :math:`F_{c,i}` for a joint of Stribeck speed 0.
+
+        Parameters
+        ----------
+        rate : ndarray, shape (..., 2)
+            The joint rates [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+
+        Examples
+        --------
+        >>> import numpy as np, tlfm
+        >>> p = tlfm.TLFMParameters.quanser_2dsfl().replace(
+        ...     coulomb1=0.3, stiction1=0.8, stribeck_speed1=0.2)
+        >>> m = tlfm.TLFMModel(p).matrices
+        >>> m.sliding_friction(np.array([0.0, 0.0])).tolist()    # at rest
+        [0.8, 0.0]
+        >>> round(float(m.sliding_friction(np.array([0.2, 0.0]))[0]), 4)
+        0.4839
+        """
+        wide = self.stribeck_speeds > 0
+        if not (wide.any() and self.has_stiction):
+            return np.broadcast_to(self.friction, np.shape(rate)).copy()
+        speed = np.where(wide, self.stribeck_speeds, 1.0)
+        fall = np.where(wide, np.exp(-(np.asarray(rate) / speed) ** 2), 0.0)
+        return self.friction + (self.static_friction - self.friction) * fall
 
 
 def tip_bodies(params):
@@ -292,8 +333,10 @@ def assemble(params, shapes):
     D_rest = D.copy()
     D_rest[0, 0] += p.coulomb1 / p.coulomb_speed
     D_rest[1, 1] += p.coulomb2 / p.coulomb_speed
+    stribeck = np.array([p.stribeck_speed1, p.stribeck_speed2])
     if (static > friction).any():      # the Stribeck term's slope at rest
-        slope = (static - friction) * _STRIBECK_SLOPE / (STRIBECK_RATIO * p.coulomb_speed)
+        slope = (static - friction) * np.where(
+            stribeck > 0, 1.0, _STRIBECK_SLOPE / STRIBECK_RATIO) / p.coulomb_speed
         D_rest[0, 0] += slope[0]
         D_rest[1, 1] += slope[1]
     KD = np.vstack([K, D])         # x @ KD = K q + D qd
@@ -311,7 +354,7 @@ def assemble(params, shapes):
         tip_angle_rows=tip_rows / np.array([[p.L1], [p.L2]]),
         alpha2_row=j_alpha,                 # alpha2 = j_alpha . q
         friction=friction, coulomb_speed=float(p.coulomb_speed), D_rest=D_rest,
-        static_friction=static)
+        static_friction=static, stribeck_speeds=stribeck)
     for value in vars(matrices).values():
         if isinstance(value, np.ndarray):
             value.setflags(write=False)
@@ -343,9 +386,15 @@ def friction_torques(m, dtheta):
     joint held below :math:`F_{s,i}` creeps at less than :math:`3 v_s`; one
     driven beyond it breaks away and slips against :math:`F_{c,i}`: the
     regularised image of the sampled loops' exact stick-slip law
-    (`tlfm.sampling.coulomb_impulses`).  It adds to :math:`g` of eq (3) on
-    the joint rows.  Real or complex rates (complex-step derivatives), any
-    leading dimensions.
+    (`tlfm.sampling.coulomb_impulses`).  A joint with a Stribeck speed
+    :math:`v_{S,i} > 0` (``stribeck_speeds``) has instead the second term
+
+    .. math:: (F_{s,i} - F_{c,i}) \tanh(\dot\theta_i / v_s)\,
+              e^{-(\dot\theta_i / v_{S,i})^2},
+
+    the Stribeck curve of `ModelMatrices.sliding_friction` beyond a few
+    :math:`v_s`.  It adds to :math:`g` of eq (3) on the joint rows.  Real or
+    complex rates (complex-step derivatives), any leading dimensions.
 
     Parameters
     ----------
@@ -356,10 +405,16 @@ def friction_torques(m, dtheta):
     -------
     ndarray, shape (..., 2)
     """
-    f = m.friction * np.tanh(dtheta / m.coulomb_speed)
+    smooth_sign = np.tanh(dtheta / m.coulomb_speed)
+    f = m.friction * smooth_sign
     if m.has_stiction:
         u = dtheta / m.stribeck_speed
-        f = f + (m.static_friction - m.friction) * u * np.exp(0.5 * (1.0 - u * u))
+        peak = u * np.exp(0.5 * (1.0 - u * u))
+        wide = m.stribeck_speeds > 0
+        if wide.any():
+            speed = np.where(wide, m.stribeck_speeds, 1.0)
+            peak = np.where(wide, smooth_sign * np.exp(-(dtheta / speed) ** 2), peak)
+        f = f + (m.static_friction - m.friction) * peak
     return f
 
 

@@ -81,7 +81,11 @@ peak (`tlfm._dynamics.friction_torques`): the friction rises to
 :math:`F_{s,i}` at :math:`3 v_s` and falls back to :math:`F_{c,i}` within
 a few :math:`v_s` more, so that a joint held below :math:`F_{s,i}` creeps
 at less than :math:`3 v_s` and one driven beyond it breaks away, as the
-sampled loops' exact law has it (`tlfm.sampling.coulomb_impulses`).  The
+sampled loops' exact law has it (`tlfm.sampling.coulomb_impulses`).  With a
+Stribeck speed :math:`v_{S,i}` (``stribeck_speed1``, ``stribeck_speed2``)
+the friction instead falls from :math:`F_{s,i}` to :math:`F_{c,i}` over
+rates of a few :math:`v_{S,i}` (`ModelMatrices.sliding_friction`): a joint
+slides slowly against nearly its breakaway level, as geared drives do.  The
 functions below return :math:`g = h + Kq + D\dot q + b f`, everything but
 :math:`N\ddot q` and the torques.
 """

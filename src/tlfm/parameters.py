@@ -119,6 +119,10 @@ FIELD_INFO = MappingProxyType({
     "coulomb2": ("N m", "joint 2 Coulomb friction torque"),
     "stiction1": ("N m", "joint 1 breakaway friction, max(stiction1, coulomb1)"),
     "stiction2": ("N m", "joint 2 breakaway friction, max(stiction2, coulomb2)"),
+    "stribeck_speed1": ("rad/s", "joint 1 rate over which its sliding friction falls "
+                        "from the breakaway to the Coulomb level (0: at once)"),
+    "stribeck_speed2": ("rad/s", "joint 2 rate over which its sliding friction falls "
+                        "from the breakaway to the Coulomb level (0: at once)"),
     "current_lag1": ("s", "time constant of drive 1's current loop (0: ideal "
                      "current source)"),
     "current_lag2": ("s", "time constant of drive 2's current loop (0: ideal "
@@ -215,7 +219,8 @@ _POSITIVE = ("L1", "L2", "m1", "m2", "EI1", "EI2", "Kg1", "Kg2", "Rm1", "Rm2",
              "coulomb_speed", "gauge_gain1", "gauge_gain2")
 _NONNEGATIVE = ("Jh1", "Jh2", "mh2", "Mp", "Jp", "Beq1", "Beq2",
                 "Km1", "Km2", "Kt1", "Kt2", "Jt1", "Jr2", "coulomb1", "coulomb2",
-                "current_lag1", "current_lag2", "stiction1", "stiction2")
+                "current_lag1", "current_lag2", "stiction1", "stiction2",
+                "stribeck_speed1", "stribeck_speed2")
 _EFFICIENCIES = ("eta_g1", "eta_g2", "eta_m1", "eta_m2")
 _SIGNED = ("gauge_slope1", "gauge_slope2")
 
@@ -303,6 +308,12 @@ class TLFMParameters:
         :math:`F_{s,i} = \max(\text{stiction}_i, F_{c,i})` and slips against
         :math:`F_{c,i}` once moving (`tlfm.sampling.coulomb_impulses`; the continuous model's
         Stribeck peak, `tlfm.TLFMModel`).
+    stribeck_speed1, stribeck_speed2 : float
+        The Stribeck speed :math:`v_{S,i}` of each joint [rad/s], >= 0 (0 by
+        default): a sliding joint's friction falls from the breakaway level
+        to the Coulomb one as :math:`F_{c,i} + (F_{s,i} - F_{c,i})
+        e^{-(\dot\theta_i / v_{S,i})^2}`; with 0 it is at the Coulomb level
+        as soon as the joint moves.
 
     Raises
     ------
@@ -371,6 +382,8 @@ class TLFMParameters:
     gauge_slope2: float = 0.0
     stiction1: float = 0.0
     stiction2: float = 0.0
+    stribeck_speed1: float = 0.0
+    stribeck_speed2: float = 0.0
 
     def __post_init__(self):
         for name in _POSITIVE:

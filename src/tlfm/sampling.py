@@ -46,7 +46,11 @@ start of the step (:math:`\dot\theta_i = 0` exactly) sees its breakaway
 level :math:`F_{s,i} = \max(\text{stiction}_i, F_{c,i})`: it stays at rest
 while the impulse that holds it is within :math:`h F_{s,i}`, and else
 breaks away and slips against :math:`h F_{c,i}` from that step on.  A
-joint that ends a step stuck gets its rate set to exactly 0, so that the
+joint with a Stribeck speed (``stribeck_speed1``, ``stribeck_speed2``)
+slides instead against the level of its rate at the step's start,
+:math:`F_{k,i}(\dot\theta_i)` of
+`tlfm.model.ModelMatrices.sliding_friction`, which falls from
+:math:`F_{s,i}` at rest to :math:`F_{c,i}`.  A joint that ends a step stuck gets its rate set to exactly 0, so that the
 next step sees it at rest.  With no stiction (:math:`F_{s,i} = F_{c,i}`)
 the problem is the convex one of `coulomb_impulses` with one solution.
 The half step on the positions treats the impulse as a constant force over
@@ -199,7 +203,9 @@ def coulomb_impulses(W, rate, limit, hold=None):
     rate : ndarray, shape (2,)
         The joint rates :math:`\dot\theta^{*}` before the impulse [rad/s].
     limit : ndarray, shape (2,)
-        :math:`c_i = h F_{c,i}` [N m s], >= 0 (0: no friction on that joint).
+        :math:`c_i = h F_{c,i}` [N m s], >= 0 (0: no friction on that joint):
+        the level a sliding joint is braked by (its Stribeck curve's at the
+        step's start rate, `coulomb_projection`).
     hold : ndarray, shape (2,), optional
         :math:`s_i \ge c_i` [N m s]: the largest impulse that holds a joint
         at rest (:math:`h F_{s,i}` for a joint at rest at the step's start);
@@ -280,8 +286,9 @@ def coulomb_projection(model, x, h, before=None):
         The step [s].
     before : ndarray, shape (2 nq,), optional
         The state at the step's start: a joint whose rate is exactly 0 there
-        is held by its breakaway level.  Default: every joint moving (the
-        Coulomb levels alone).
+        is held by its breakaway level, a moving one slides against the
+        level of its rate there (`tlfm.model.ModelMatrices.sliding_friction`).
+        Default: every joint moving (the Coulomb levels alone).
 
     Returns
     -------
@@ -305,7 +312,11 @@ def coulomb_projection(model, x, h, before=None):
     if not m.has_friction:
         return x
     nq = model.nq
-    limit = h * m.friction
+    if before is None:
+        limit = h * m.friction
+    else:
+        # The level each joint slides against at the step's start rate.
+        limit = h * m.sliding_friction(before[nq:nq + 2])
     hold = limit
     if before is not None and m.has_stiction:
         hold = np.where(before[nq:nq + 2] == 0.0, h * m.static_friction, limit)

@@ -46,7 +46,8 @@ def pack_model(pack, matrices):
                         pack.array(m.G_rows),
                         pack.array([*m.friction, m.coulomb_speed,
                                     m.stribeck_speed,
-                                    *(m.static_friction - m.friction)]),
+                                    *(m.static_friction - m.friction),
+                                    *m.stribeck_speeds]),
                         int(m.has_friction)])
 
 
@@ -113,8 +114,13 @@ def terms(F, I, rec, x, N, g, w):
         g[1] += fc[1] * math.tanh(x[nq + 1] / fc[2])
         for i in range(2):
             if fc[4 + i] != 0.0:
-                u = x[nq + i] / fc[3]
-                g[i] += fc[4 + i] * u * math.exp(0.5 * (1.0 - u * u))
+                v = x[nq + i]
+                if fc[6 + i] > 0.0:        # the Stribeck speed's curve
+                    r = v / fc[6 + i]
+                    g[i] += fc[4 + i] * math.tanh(v / fc[2]) * math.exp(-r * r)
+                else:
+                    u = v / fc[3]
+                    g[i] += fc[4 + i] * u * math.exp(0.5 * (1.0 - u * u))
 
 
 @jit

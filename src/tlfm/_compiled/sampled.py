@@ -9,8 +9,8 @@ one compiled call per sample.
 
 An arm record (``tlfm.loops.bridge.arm_kernel`` writes it): the handles of
 the model's record (of the arm without friction), of the disturbance's
-record, of ``[coulomb1, coulomb2, F_s1, F_s2]`` (the Coulomb and the
-breakaway levels), then 1 if a joint has friction.
+record, of ``[coulomb1, coulomb2, F_s1, F_s2, v_S1, v_S2]`` (the Coulomb and
+the breakaway levels, the Stribeck speeds), then 1 if a joint has friction.
 """
 
 from __future__ import annotations
@@ -100,6 +100,15 @@ def coulomb_impulses(W00, W01, W11, v0, v1, c0, c1, s0_hold=-1.0, s1_hold=-1.0):
 
 
 @jit
+def _sliding(rate, coulomb, breakaway, speed):
+    # tlfm._dynamics.ModelMatrices.sliding_friction of one joint.
+    if speed > 0.0 and breakaway > coulomb:
+        r = rate / speed
+        return coulomb + (breakaway - coulomb) * math.exp(-r * r)
+    return coulomb
+
+
+@jit
 def _coulomb(F, I, model, x, h, c0, c1, hold0, hold1, w):
     # tlfm.sampling.coulomb_projection, in place, with the breakaway levels
     # hold0, hold1 for joints at rest at the step's start (the caller
@@ -153,15 +162,19 @@ def rk4(F, I, rec, t, x, target0, target1, start0, start1, lag0, lag1, h, steps,
     half = 0.5 * h
     w0, w1 = h * (1.0 / 6.0), h * (2.0 / 6.0)
     friction = I[rec + 3] != 0
-    c0 = c1 = fs0 = fs1 = 0.0
+    fc0 = fc1 = fs0 = fs1 = vs0 = vs1 = 0.0
     if friction:
         fc = vec(F, I, I[rec + 2])
-        c0, c1, fs0, fs1 = fc[0], fc[1], fc[2], fc[3]
+        fc0, fc1, fs0, fs1, vs0, vs1 = fc[0], fc[1], fc[2], fc[3], fc[4], fc[5]
     nq = n // 2
     out[:] = x
     for i in range(steps):
         ti = t + i * h
-        # The breakaway level holds a joint at rest at the step's start.
+        # The level a joint slides against at the step's start rate
+        # (ModelMatrices.sliding_friction); the breakaway level holds a
+        # joint at rest there.
+        c0 = _sliding(out[nq], fc0, fs0, vs0)
+        c1 = _sliding(out[nq + 1], fc1, fs1, vs1)
         hold0 = fs0 if out[nq] == 0.0 else c0
         hold1 = fs1 if out[nq + 1] == 0.0 else c1
         a0 = _torque(t, ti, target0, start0, lag0)

@@ -341,7 +341,8 @@ def arm_kernel(model, signal):
     if dist is None:
         return None
     m = model.matrices
-    friction = np.r_[m.friction, m.static_friction]       # Coulomb, breakaway
+    # Coulomb, breakaway, Stribeck speeds.
+    friction = np.r_[m.friction, m.static_friction, m.stribeck_speeds]
     record = pack.record([model.frictionless().pack_kernel(pack), dist,
                           pack.array(friction), int(m.has_friction)])
     kernel = ArmKernel(*pack.finish(), record)

@@ -80,6 +80,7 @@ DEFAULT_BOUNDS = {
     "current_lag1": (0.0, 0.02), "current_lag2": (0.0, 0.02),
     "stiction1": (0.0, 5.0), "stiction2": (0.0, 1.0),
     "gauge_slope1": (-0.05, 0.05), "gauge_slope2": (-0.05, 0.05),
+    "stribeck_speed1": (0.0, 5.0), "stribeck_speed2": (0.0, 5.0),
 }
 
 #: The scale of a free field whose starting value is 0 (its unit's typical
@@ -87,7 +88,8 @@ DEFAULT_BOUNDS = {
 SCALES = {"coulomb1": 1.0, "coulomb2": 0.1, "Jt1": 0.1, "Jh2": 1e-3, "Jr2": 1e-3,
           "zeta1": 0.01, "zeta2": 0.01, "zeta": 0.01, "Mp": 0.1, "Jp": 1e-4,
           "current_lag1": 1e-3, "current_lag2": 1e-3, "Beq1": 1.0, "Beq2": 0.1,
-          "stiction1": 1.0, "stiction2": 0.1, "gauge_slope1": 1e-3, "gauge_slope2": 1e-3}
+          "stiction1": 1.0, "stiction2": 0.1, "gauge_slope1": 1e-3, "gauge_slope2": 1e-3,
+          "stribeck_speed1": 0.1, "stribeck_speed2": 0.1}
 
 
 @dataclass(frozen=True)
