@@ -57,9 +57,10 @@ FREE = ("Beq1", "Beq2", "coulomb1", "coulomb2", "stiction1", "stiction2",
 
 #: Where the fit's second stage starts the joints' Stribeck speeds [rad/s]:
 #: one fit from each, from a tenth of the moves' rates to the moves' own
-#: (about 1 rad/s).  On both units the fitted window's cost falls from one
-#: start to the next (0.46, 0.33, 0.30 on unit 2011; 0.142, 0.138, 0.137 on
-#: unit 2026), and each fit ends near its start.
+#: (about 1 rad/s).  Each fit ends near its start; the fitted window's cost
+#: is 0.46, 0.33, 0.296 on unit 2011 and 0.142, 0.138, 0.1366 on unit 2026
+#: (from 3 rad/s, ``--stribeck-starts 3``: 0.303 and 0.1363): a minimum
+#: near 1 rad/s on unit 2011, a flat cost beyond 0.3 rad/s on unit 2026.
 STRIBECK_STARTS = (0.1, 0.3, 1.0)
 
 CHANNELS = ("theta[0]", "theta[1]", "gauge[0]", "gauge[1]", "i_m[0]", "i_m[1]")
