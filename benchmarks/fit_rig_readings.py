@@ -83,17 +83,13 @@ def split(unit):
 def hold_torques(rec, params):
     """The largest torque each drive holds, steady, between two moves [N m].
 
-    Per hold (`Recording.holds`), the mean measured current times the
+    Per hold (`Recording.hold_means`), the mean measured current times the
     drive's torque constant: with the hub off its reference and the current
     steady, what static friction holds.
     """
     ktg = tlfm.drives.drive_constants(params.as_dict())[0]
-    held = np.zeros(2)
-    for start, stop in rec.holds():
-        window = (rec.time >= start) & (rec.time < stop)
-        current = np.array([rec[f"i_m[{i}]"][window].mean() for i in range(2)])
-        held = np.maximum(held, np.abs(current) * ktg)
-    return held
+    current = np.array([rec.hold_means(f"i_m[{i}]") for i in range(2)])
+    return np.abs(current).max(axis=1, initial=0.0) * ktg
 
 
 def main():

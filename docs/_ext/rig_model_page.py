@@ -340,14 +340,14 @@ def _gauges_at_rest(data):
         reading = quanser_reading(unit)
         rec = _run(reading["fitted_on"]["run"])
         slopes = rec.gauge_slopes()
-        t = rec.time
         for i in (0, 1):
             by_angle = {}
-            for a, b in rec.holds():
-                w = (t >= a) & (t < b) & (t >= (rec.gauge_on[i] or t[0]))
-                if w.any():
-                    ref = round(math.degrees(rec[f"theta_ref[{i}]"][w].mean()))
-                    by_angle.setdefault(ref, []).append(rec[f"gauge[{i}]"][w].mean())
+            # Each hold's mean reading and reference, from the gauge's switch-on.
+            gauges = rec.hold_means(f"gauge[{i}]")
+            refs = rec.hold_means(f"theta_ref[{i}]", since=rec.gauge_on[i])
+            for ref, gauge in zip(refs, gauges):
+                if not math.isnan(gauge):
+                    by_angle.setdefault(round(math.degrees(ref)), []).append(gauge)
             data.check(len(by_angle) >= 2, f"{unit}'s gauge {i + 1} holds at two "
                        "angles or more")
             held = "; ".join(f"{ref:+d}°: ".replace("-", "−") + ", ".join(_deg(g) for g in values)

@@ -409,12 +409,10 @@ def friction_torques(m, dtheta):
     f = m.friction * smooth_sign
     if m.has_stiction:
         u = dtheta / m.stribeck_speed
-        peak = u * np.exp(0.5 * (1.0 - u * u))
+        f = f + (m.static_friction - m.friction) * u * np.exp(0.5 * (1.0 - u * u))
         wide = m.stribeck_speeds > 0
         if wide.any():
-            speed = np.where(wide, m.stribeck_speeds, 1.0)
-            peak = np.where(wide, smooth_sign * np.exp(-(dtheta / speed) ** 2), peak)
-        f = f + (m.static_friction - m.friction) * peak
+            f = np.where(wide, smooth_sign * m.sliding_friction(dtheta), f)
     return f
 
 

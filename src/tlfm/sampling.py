@@ -50,8 +50,8 @@ joint with a Stribeck speed (``stribeck_speed1``, ``stribeck_speed2``)
 slides instead against the level of its rate at the step's start,
 :math:`F_{k,i}(\dot\theta_i)` of
 `tlfm.model.ModelMatrices.sliding_friction`, which falls from
-:math:`F_{s,i}` at rest to :math:`F_{c,i}`.  A joint that ends a step stuck gets its rate set to exactly 0, so that the
-next step sees it at rest.  With no stiction (:math:`F_{s,i} = F_{c,i}`)
+:math:`F_{s,i}` at rest to :math:`F_{c,i}`.  A joint that ends a step
+stuck gets its rate set to exactly 0, so that the next step sees it at rest.  With no stiction (:math:`F_{s,i} = F_{c,i}`)
 the problem is the convex one of `coulomb_impulses` with one solution.
 The half step on the positions treats the impulse as a constant force over
 the step: a stuck joint then does not move at all (the RK4 step's creep is

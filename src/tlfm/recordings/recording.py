@@ -376,12 +376,56 @@ class Recording:
             found.append((ready, float(self._time[-1])))
         return tuple(found)
 
+    def hold_means(self, name, settle=HOLD_SETTLE, since=None):
+        """The mean of a channel over each of the run's `holds`.
+
+        Parameters
+        ----------
+        name : str
+            A channel of the recording.
+        settle : float, default `tlfm.recordings.SETTLE_AFTER`
+            As `holds`.
+        since : float, optional
+            Average only the samples from this time on [s]; for a gauge's
+            channel, its switch-on (`gauge_on`) by default, since it reads 0
+            before.
+
+        Returns
+        -------
+        ndarray, shape (len(holds),)
+            NaN for a hold without a sample from ``since`` on.
+
+        Raises
+        ------
+        KeyError
+            If ``name`` is not a channel of the recording.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from tlfm.recordings import Recording
+        >>> t = np.arange(12.0)
+        >>> rec = Recording(t, {"theta_ref[0]": np.clip(t - 3, 0, 2),
+        ...                     "i_m[0]": t.copy()})
+        >>> rec.holds(settle=1.0), rec.hold_means("i_m[0]", settle=1.0).tolist()
+        (((1.0, 3.0), (6.0, 11.0)), [1.5, 8.0])
+        """
+        values = self[name]
+        if since is None and name.startswith("gauge["):
+            since = self.gauge_on[int(name[len("gauge[")])]
+        start = -np.inf if since is None else since
+        means = []
+        for a, b in self.holds(settle):
+            window = (self._time >= max(a, start)) & (self._time < b)
+            means.append(values[window].mean() if window.any() else np.nan)
+        return np.array(means)
+
     def gauge_slopes(self, settle=HOLD_SETTLE):
         """What each gauge reads at rest per radian of its joint's angle.
 
         The slope of the least-squares line through the holds' mean
         readings of ``gauge[i]`` against their mean ``theta[i]``
-        (`holds`): a lab's first look at a static reading that a level,
+        (`hold_means`): a lab's first look at a static reading that a level,
         free arm, whose links are straight at rest, cannot give
         (`tlfm.TLFMParameters` ``gauge_slope1``, ``gauge_slope2``).
 
@@ -407,23 +451,20 @@ class Recording:
         >>> [round(s, 6) for s in rec.gauge_slopes()]
         [-0.003, nan]
         """
-        windows = [(self._time >= a) & (self._time < b) for a, b in self.holds(settle)]
         slopes = []
         for i in (0, 1):
-            angle, gauge = self._data.get(f"theta[{i}]"), self._data.get(f"gauge[{i}]")
-            if angle is None or gauge is None:
+            if f"theta[{i}]" not in self._data or f"gauge[{i}]" not in self._data:
                 slopes.append(float("nan"))
                 continue
-            # A gauge reads 0 until it is switched on: only its holds after.
-            on = self.gauge_on[i]
-            live = self._time >= on if on is not None else np.ones(self._time.size, bool)
-            points = np.array([(angle[w & live].mean(), gauge[w & live].mean())
-                               for w in windows if (w & live).any()]).reshape(-1, 2)
-            spread = points[:, 0] - points[:, 0].mean() if len(points) else points[:, 0]
-            if len(points) < 2 or not np.any(np.abs(spread) > 0):
+            # Both over the holds' samples from the gauge's switch-on.
+            gauge = self.hold_means(f"gauge[{i}]", settle)
+            angle = self.hold_means(f"theta[{i}]", settle, since=self.gauge_on[i])
+            read = ~np.isnan(gauge)
+            spread = angle[read] - angle[read].mean()
+            if read.sum() < 2 or not spread.any():
                 slopes.append(float("nan"))
                 continue
-            slopes.append(float(spread @ (points[:, 1] - points[:, 1].mean())
+            slopes.append(float(spread @ (gauge[read] - gauge[read].mean())
                                 / (spread @ spread)))
         return tuple(slopes)
 
