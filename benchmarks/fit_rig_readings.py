@@ -2,7 +2,7 @@
 
 Run:  python benchmarks/fit_rig_readings.py [--unit unit-2011 unit-2026]
       [--out src/tlfm/data/readings] [--workers 2] [--max-nfev 150]
-      [--free F1,F2,...] [--stribeck-starts 0.1,0.3,1.0]
+      [--free F1,F2,...] [--stribeck-starts 0.1,0.3,1.0] [--jacobian-step 0.01]
 
 For each unit, `tlfm.identify` fits `FREE` (friction, the links' damping,
 link 1's rigidity, the gauges' gains and slopes) to the first
@@ -34,6 +34,7 @@ import numpy as np
 
 import tlfm
 from tlfm._files import write_json
+from tlfm.recordings.identification import JACOBIAN_STEP
 from tlfm.recordings.replays import RINGING_CUTOFF
 
 #: The fitted fields: the joints' viscous, Coulomb and breakaway friction
@@ -103,6 +104,9 @@ def main():
                         help="comma-separated fields to fit")
     parser.add_argument("--stribeck-starts", default=",".join(map(str, STRIBECK_STARTS)),
                         help="comma-separated starts of the Stribeck speeds [rad/s]")
+    parser.add_argument("--jacobian-step", type=float, default=JACOBIAN_STEP,
+                        help="the fit's forward-difference step, relative to each "
+                             "parameter's scale (tlfm.identify's jacobian_step)")
     args = parser.parse_args()
     if not os.path.isdir(args.out):
         parser.error(f"--out: no such directory {args.out!r}")
@@ -128,7 +132,8 @@ def main():
             first = tlfm.identify([(fit_part, lqr)],
                                   free=[f for f in free if f not in sticking],
                                   params=params, workers=args.workers,
-                                  max_nfev=args.max_nfev)
+                                  max_nfev=args.max_nfev,
+                                  jacobian_step=args.jacobian_step)
             params = first.params
             held = hold_torques(fit_part, params)
             print(f"== {unit}: first stage in {time.perf_counter() - start:.0f} s; "
@@ -148,7 +153,8 @@ def main():
             trial = tlfm.identify([(fit_part, lqr)], free=free,
                                   params=params.replace(**{f: speed for f in speeds}),
                                   validation=[(check_part, lqr)], workers=args.workers,
-                                  max_nfev=args.max_nfev)
+                                  max_nfev=args.max_nfev,
+                                  jacobian_step=args.jacobian_step)
             if speeds:
                 print(f"== {unit}: Stribeck speeds from {speed:g} rad/s: cost "
                       f"{trial.optimizer.cost:.6g}")
@@ -157,7 +163,7 @@ def main():
         seconds = time.perf_counter() - start
         print(f"== {unit}: fit {fit_part.time[0]:.1f}-{fit_part.time[-1]:.1f} s, "
               f"validation {check_part.time[0]:.1f}-{check_part.time[-1]:.1f} s, "
-              f"{seconds:.0f} s")
+              f"{seconds:.0f} s, cost {fit.optimizer.cost:.6g}")
         print(fit.report)
         lumped = tlfm.recordings.replay_lumped(check_part, lqr).metrics
         fitted = fit.validation[0]

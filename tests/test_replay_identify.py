@@ -130,14 +130,17 @@ def test_gauge_ringing_after_a_move_against_a_damped_sinusoid():
     assert m.gauges["gauge[0]"]["peak"] == (0.01, 0.01)
 
 
-def test_identification_recovers_known_parameters_within_its_standard_errors(truth):
+@pytest.mark.parametrize("step", [None, 0.05])
+def test_identification_recovers_known_parameters_within_its_standard_errors(truth, step):
     """Noise as the rig's instruments have it (an encoder count is 1.5e-5
-    rad; the gauges and currents a few times their resolution)."""
+    rad; the gauges and currents a few times their resolution); with the
+    default Jacobian step and a larger one."""
     noise = {"theta": 3e-5, "gauge": 2e-4, "i_m": 5e-3}
     rec = _recording(truth, noise=noise, seed=3)
     start = truth.replace(Beq1=3.0, coulomb1=0.5, zeta1=0.01)
+    steps = {} if step is None else {"jacobian_step": step}
     fit = identify([(rec, _controller())], free=["Beq1", "coulomb1", "zeta1"],
-                   params=start, n_modes=1, workers=1)
+                   params=start, n_modes=1, workers=1, **steps)
     for name in fit.free:
         error = getattr(fit.params, name) - getattr(truth, name)
         assert abs(error) <= 3 * fit.stderr[name], (name, error, fit.stderr[name])
@@ -173,6 +176,10 @@ def test_parameters_save_and_load(tmp_path, truth):
                           params=tlfm.TLFMParameters.quanser_2dsfl().replace(Beq1=30.0)),
      "outside its bounds"),
     (lambda rec: identify([rec], free=["Beq1"]), "must be a .recording, controller. pair"),
+    (lambda rec: identify([(rec, _controller())], free=["Beq1"], jacobian_step=0.0),
+     "jacobian_step must be > 0, got 0.0"),
+    (lambda rec: identify([(rec, _controller())], free=["Beq1"], jacobian_step=0.7),
+     "jacobian_step must be <= 0.5, got 0.7"),
     (lambda rec: identify([], free=["Beq1"]), "one .recording, controller. pair"),
 ])
 def test_bad_arguments_are_refused_before_any_replay(call, message, truth):

@@ -11,7 +11,8 @@ and what the numbers leave unexplained, in sentences written from them.
 
 Nothing is fitted here: the readings are the package's files (made by
 ``benchmarks/fit_rig_readings.py``), which may change; every number and
-sentence is computed from them at build time.  Seven replays, about 5 s.
+sentence is computed from them at build time.  Seven replays, about 5 s,
+and one more for each gauge whose fitted gain a missed ringing is read with.
 """
 
 from __future__ import annotations
@@ -317,6 +318,7 @@ def _unit_section(data, unit, lqr, sheet):
                            for c in ("i_m[0]", "i_m[1]")}
     found["free"] = tuple(reading["stderr"])
     found["params"] = params
+    found["replay"] = lambda p: tlfm.replay(part, lqr, p).metrics
     return found
 
 
@@ -509,8 +511,45 @@ def _ringing_bullet(found, c):
                    "weighs the hubs, the gauges and the currents together over the "
                    "whole fitted window, traded the ringing's frequency for their "
                    "RMS errors")
+    gain = _gauge_gain_finding(found, measured, c)
     return (f"**Link {link}'s ringing.**  The target is {pct(RINGING_TARGET, 1)}: "
-            + "; ".join(said) + (": " + "; ".join(why) if why else "") + ".")
+            + "; ".join(said) + (": " + "; ".join(why) if why else "") + "."
+            + (f"  {gain}" if gain else ""))
+
+
+def _gauge_gain_finding(found, units, c):
+    """What the fitted gauge's gain does to its link's ringing: the reading
+    replayed with that gain at 1, where it is fitted and the link rings off."""
+    import tlfm
+
+    link = int(c[-2]) + 1
+    name = f"gauge_gain{link}"
+    said = []
+    for u in units:
+        if name not in found[u]["free"]:
+            continue
+        gain = getattr(found[u]["params"], name)
+        s, m = ringing(found[u]["fitted"], c)
+        s1, _ = ringing(found[u]["replay"](found[u]["params"].replace(**{name: 1.0})), c)
+        if math.isnan(s1) or not abs(s1 - m) < abs(s - m):
+            continue
+        said.append(f"on {u}, with ``{name}`` at 1 instead of its fitted "
+                    f"{num(gain, 3)} and every other field as fitted, link {link} rings "
+                    f"at {num(s1, 3)} Hz ({_signed_pct((s1 - m) / m)})")
+    if not said:
+        return None
+    k = tlfm.controllers.quanser_lqr_gains()[link - 1, 1]
+    return ("The fitted gauge's gain moves it: " + "; ".join(said) + ".  Quanser's "
+            f"controller commands drive {link} from what gauge {link} reads, times "
+            f"{num(k, 3).replace('-', '−')} A per radian, so a gauge that reads more "
+            f"stiffens link {link}'s mode in the loop, and the rig's loop, which ran "
+            "with the rig's gauge, rings nearer the model's at a gain of 1.  The fit "
+            "wants the gain for how far the gauge swings: at a given frequency a link "
+            "deflects by a set amount per hub acceleration (with a tip mass, its "
+            "length times the acceleration over the frequency squared), so, as far "
+            "as the rest of the model holds, what the rig's gauge reads beyond the "
+            "model's deflection is not a calibration that its loop sees but a motion "
+            "the model lacks between the encoder and the link's root.")
 
 
 def _peak_bullet(found, c):

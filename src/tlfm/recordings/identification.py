@@ -15,8 +15,8 @@ measured RMS variation :math:`s_c` and weighted by its number of samples
 unit and length.  The fit is scipy's `~scipy.optimize.least_squares`
 (trust-region reflective, within the bounds of `DEFAULT_BOUNDS`), on the
 parameters scaled by their starting values (`SCALES` for those that start
-at 0), with the Jacobian by forward differences (steps of `JACOBIAN_STEP` of each
-parameter's scale: the replays are piecewise smooth, the friction sticking
+at 0), with the Jacobian by forward differences (steps of ``jacobian_step``,
+`JACOBIAN_STEP` by default, of each parameter's scale: the replays are piecewise smooth, the friction sticking
 and slipping) of one replay per free parameter and run, run in parallel on
 ``workers`` processes (forked, so that any controller serves).
 
@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import least_squares
 
-from .._validation import check_positive_int
+from .._validation import check_positive_int, check_real
 from ..parameters import FIELD_INFO, TLFMParameters, check_parameter_names
 from .recording import Recording
 from .replays import replay
@@ -81,6 +81,7 @@ DEFAULT_BOUNDS = {
     "stiction1": (0.0, 5.0), "stiction2": (0.0, 1.0),
     "gauge_slope1": (-0.05, 0.05), "gauge_slope2": (-0.05, 0.05),
     "stribeck_speed1": (0.0, 5.0), "stribeck_speed2": (0.0, 5.0),
+    "eta_g1": (0.2, 1.0), "eta_g2": (0.2, 1.0), "eta_m1": (0.2, 1.0), "eta_m2": (0.2, 1.0),
 }
 
 #: The scale of a free field whose starting value is 0 (its unit's typical
@@ -236,7 +237,8 @@ def _rms_table(runs, params, options):
 
 
 def identify(runs, free=None, params=None, *, bounds=None, channels=FIT_CHANNELS,
-             validation=(), workers=None, progress=None, max_nfev=60, **options):
+             validation=(), workers=None, progress=None, max_nfev=60,
+             jacobian_step=JACOBIAN_STEP, **options):
     r"""Fit parameters of the model to recorded runs (see the module notes).
 
     Parameters
@@ -263,6 +265,12 @@ def identify(runs, free=None, params=None, *, bounds=None, channels=FIT_CHANNELS
     max_nfev : int, default 60
         At most this many evaluations of the residuals (each one replay
         per run, plus one per free parameter and run for each Jacobian).
+    jacobian_step : float, default `JACOBIAN_STEP`
+        The Jacobian's forward-difference step, relative to each free
+        parameter's scale, in (0, 0.5].  A stick-slip run's cost is kinked
+        on the scale of a small step: a larger one reads a slope across the
+        kinks, and the fit may end elsewhere (``benchmarks/
+        fit_rig_readings.py --jacobian-step`` compares).
     **options
         Passed to `tlfm.replay` (``n_modes``, ``mode_shapes``,
         ``substeps``, ...).
@@ -332,6 +340,8 @@ def identify(runs, free=None, params=None, *, bounds=None, channels=FIT_CHANNELS
     workers = os.cpu_count() if workers is None else check_positive_int("workers",
                                                                          workers)
     max_nfev = check_positive_int("max_nfev", max_nfev)
+    jacobian_step = check_real("jacobian_step", jacobian_step, positive=True, upper=0.5,
+                               upper_inclusive=True)
     prepared = []
     for rec, ctrl in pairs:
         present = tuple(c for c in channels if c in rec.channels)
@@ -371,10 +381,10 @@ def identify(runs, free=None, params=None, *, bounds=None, channels=FIT_CHANNELS
         return r
 
     def jac(x, f0=None):
-        # Steps of a hundredth of each parameter's scale: the replays are
+        # Steps of a fraction of each parameter's scale: the replays are
         # piecewise smooth (the friction sticks and slips, the drives
         # saturate), and a smaller step measures their kinks, not the slope.
-        steps = JACOBIAN_STEP * np.maximum(1.0, np.abs(x))
+        steps = jacobian_step * np.maximum(1.0, np.abs(x))
         points = []
         for j in range(x.size):
             xj = x.copy()
