@@ -182,9 +182,12 @@ def main():
                 s, m = fitted.ringing(c, mode)
                 print(f"{c} ringing, {what}: fitted {s:.3f} Hz, measured {m:.3f} Hz "
                       f"({100 * (s - m) / m:+.1f} %)")
-        peaks = {c: fitted.currents[c]["peak"] for c in ("i_m[0]", "i_m[1]")}
-        for c, (s, m) in peaks.items():
-            print(f"{c} peak: fitted {s:.3f} A, measured {m:.3f} A ({100 * (s - m) / m:+.1f} %)")
+        for c in ("i_m[0]", "i_m[1]"):
+            for key, what in (("peak", "peak"),
+                              ("peak_low_passed", f"peak low-passed at {RINGING_CUTOFF:g} Hz")):
+                s, m = fitted.currents[c][key]
+                print(f"{c} {what}: fitted {s:.3f} A, measured {m:.3f} A "
+                      f"({100 * (s - m) / m:+.1f} %)")
         document = {
             "format": "tlfm-parameters 1",
             "parameters": fit.params.as_dict(),

@@ -130,6 +130,24 @@ def test_gauge_ringing_after_a_move_against_a_damped_sinusoid():
     assert m.gauges["gauge[0]"]["peak"] == (0.01, 0.01)
 
 
+def test_current_peaks_raw_and_through_the_low_pass_against_closed_forms():
+    # A 1 Hz move's current of 0.5 A with a 35 Hz line of 0.05 A on the
+    # measured side: the raw peak holds the line, the low-passed one (a
+    # 4th-order Butterworth at 10 Hz, forward and backward: the line falls by
+    # 1 / (1 + 3.5^8), the move by 1 / (1 + 0.1^8)) only the move.
+    t = np.arange(0, 3, 0.002)
+    move = 0.5 * np.sin(2 * np.pi * t)
+    line = 0.05 * np.sin(2 * np.pi * 35 * t + 0.3)
+    measured = Recording(t, {"i_m[0]": move + line})
+    simulated = Recording(t, {"i_m[0]": move})
+    c = replay_metrics(measured, simulated).currents["i_m[0]"]
+    assert c["peak"][0] == pytest.approx(0.5, rel=1e-4)
+    assert c["peak"][1] == pytest.approx(np.abs(move + line).max(), rel=1e-12)
+    assert c["peak"][1] > 0.53
+    for peak in c["peak_low_passed"]:
+        assert peak == pytest.approx(0.5, abs=2e-3)
+
+
 @pytest.mark.parametrize("step", [None, 0.05])
 def test_identification_recovers_known_parameters_within_its_standard_errors(truth, step):
     """Noise as the rig's instruments have it (an encoder count is 1.5e-5

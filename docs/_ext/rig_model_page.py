@@ -568,8 +568,19 @@ def _peak_bullet(found, c):
                     f"{num(i0m, 2)} A (rig) and {num(i0s, 2)} A (model) at the move's "
                     f"start: a swing of {num(abs(m - i0m), 3)} A on the rig, "
                     f"{num(abs(s - i0s), 3)} A in the model")
+    from tlfm.recordings.replays import RINGING_CUTOFF
+
+    low = {u: f["fitted"].currents[c]["peak_low_passed"] for u, f in off.items()}
+    inside = all(abs(s - m) <= PEAK_TARGET * m for s, m in low.values())
+    filtered = (f"  Through the {short(RINGING_CUTOFF)} Hz low-pass that the gauges' "
+                "ringing is read through, the peaks are "
+                + "; ".join(f"on {u} {num(s, 3)} A against {num(m, 3)} A "
+                            f"({_signed_pct((s - m) / m)})" for u, (s, m) in low.items())
+                + (f": what the model misses of the peak is in what the current does "
+                   f"faster than {short(RINGING_CUTOFF)} Hz" if inside else "") + ".")
     return (f"**Drive {drive}'s peak current.**  The fitted model's peak is "
-            + "; ".join(said) + f" (the target is {pct(PEAK_TARGET, 1)}).  Quanser's "
+            + "; ".join(said) + f" (the target is {pct(PEAK_TARGET, 1)})." + filtered
+            + "  Quanser's "
             f"controller commands drive {drive} from hub {drive}'s error, gauge "
             f"{drive}'s filtered reading and their rates, so its peak carries the "
             f"link's swing as well as the hub's error, and it starts from what the "

@@ -90,9 +90,12 @@ class ReplayMetrics:
         it (`tlfm.analysis.ringing.modal_decays`), so that a gauge where
         two links' modes ring is read mode by mode.
     currents : dict
-        ``{channel: {"peak": (sim, meas), "at_limit": (sim, meas)}}``: the
-        largest absolute current [A] and the time the command spent at the
-        drive's limit [s].
+        ``{channel: {"peak": (sim, meas), "peak_low_passed": (sim, meas),
+        "at_limit": (sim, meas)}}``: the largest absolute current [A], the
+        same through the zero-phase low-pass of `RINGING_CUTOFF` (the
+        moves' current without what changes faster: a drive's electrical
+        lines, a breakaway's transient) and the time the command spent at
+        the drive's limit [s].
 
     Examples
     --------
@@ -125,9 +128,10 @@ class ReplayMetrics:
             sim, meas = g["peak"]
             lines.append(f"{name} peak: simulated {sim:.4g}, measured {meas:.4g}")
         for name, c in self.currents.items():
-            (ps, pm), (ls, lm) = c["peak"], c["at_limit"]
-            lines.append(f"{name} peak: simulated {ps:.3f} A, measured {pm:.3f} A; "
-                         f"at limit {ls:.2f} / {lm:.2f} s")
+            (ps, pm), (fs, fm), (ls, lm) = c["peak"], c["peak_low_passed"], c["at_limit"]
+            lines.append(f"{name} peak: simulated {ps:.3f} A, measured {pm:.3f} A "
+                         f"(low-passed {fs:.3f} / {fm:.3f} A); at limit {ls:.2f} / "
+                         f"{lm:.2f} s")
         return "\n".join(lines)
 
     def ringing(self, channel, mode=None):
@@ -213,11 +217,12 @@ def _step_metrics(time, y, move, until):
 
 
 def _smoothed(time, y):
-    # The gauge low-passed at RINGING_CUTOFF with zero phase (forward and
-    # backward Butterworth): the link's ringing (near 2 Hz) keeps its
-    # frequency and decay, the reading's noise (a recovered reading carries
-    # its filter's inverse, which lifts noise near the Nyquist frequency)
-    # no longer makes the extrema.
+    # A channel low-passed at RINGING_CUTOFF with zero phase (forward and
+    # backward Butterworth): a link's ringing (near 2 Hz) keeps its
+    # frequency and decay, a move's current its peak, while the noise (a
+    # recovered gauge reading carries its filter's inverse, which lifts
+    # noise near the Nyquist frequency; a drive's current its electrical
+    # lines) no longer makes the extrema.
     from scipy.signal import butter, sosfiltfilt
     nyquist = 0.5 / float(np.mean(np.diff(time)))
     if RINGING_CUTOFF >= nyquist or len(y) < 64:
@@ -385,6 +390,9 @@ def replay_metrics(measured, simulated, i_max=QUANSER_CURRENT_LIMIT, bands=None)
                          for rec in (simulated, measured))
         currents[c] = {"peak": (float(np.abs(simulated[c]).max()),
                                 float(np.abs(measured[c]).max())),
+                       "peak_low_passed": tuple(
+                           float(np.abs(_smoothed(time, rec[c])).max())
+                           for rec in (simulated, measured)),
                        "at_limit": at_limit}
     return ReplayMetrics(errors, steps, gauges, currents)
 
