@@ -52,6 +52,29 @@ from tlfm.recordings.replays import RINGING_CUTOFF
 #: levels starting from the torques the drives hold between moves
 #: (`hold_torques`) or above the fitted Coulomb levels, where the fit's
 #: steps see them, the Stribeck speeds from each of `STRIBECK_STARTS`.
+#:
+#: Tried beside this set (``--free`` with FREE plus the fields named;
+#: validation ratios fitted / lumped for hub 1, hub 2, gauge 1, gauge 2,
+#: current 1, current 2):
+#:
+#: * the payload's mass and link 2's rigidity, ``Mp,EI2``: both units fit a
+#:   payload of 0.26-0.29 kg against the data sheet's 0.157 and every ratio
+#:   falls (unit 2011: 0.61 0.34 0.37 0.47 0.50 0.27; unit 2026: 0.25 0.15
+#:   0.31 0.29 0.34 0.09), but link 2 then rings 18-28 % below the rig's:
+#:   the heavier payload stands in for a coupling of the stages that the
+#:   model lacks, not for a payload the rig carries;
+#: * the gearboxes' efficiencies, ``eta_g1,eta_g2``: the fit ends at a higher
+#:   cost on unit 2011 (0.36 against 0.30), every ratio but hub 1's higher,
+#:   drive 2's peak 22 % high;
+#: * the rotary inertia at link 1's tip, ``Jt1``, or hub 2's, ``Jh2``: each
+#:   stays within 4 % of the data sheet's, the ratios within 0.05 of FREE's.
+#:
+#: A larger Jacobian step (``--jacobian-step 0.05``, ``0.1``) ends unit 2011's
+#: fit at a lower cost (0.243, 0.237 against 0.296), its validation ratios
+#: up to 0.10 better (0.05) or 0.19 worse (0.1): near-equal optima of a
+#: stick-slip cost that validate differently.  The spread between them is
+#: how loosely the friction model pins the rig, not a better fit; the
+#: readings keep the default step.
 FREE = ("Beq1", "Beq2", "coulomb1", "coulomb2", "stiction1", "stiction2",
         "stribeck_speed1", "stribeck_speed2", "zeta1", "zeta2", "gauge_gain1",
         "gauge_gain2", "gauge_slope1", "gauge_slope2", "EI1")
