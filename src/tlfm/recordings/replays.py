@@ -93,9 +93,9 @@ class ReplayMetrics:
         ``{channel: {"peak": (sim, meas), "peak_low_passed": (sim, meas),
         "at_limit": (sim, meas)}}``: the largest absolute current [A], the
         same through the zero-phase low-pass of `RINGING_CUTOFF` (the
-        moves' current without what changes faster: a drive's electrical
-        lines, a breakaway's transient) and the time the command spent at
-        the drive's limit [s].
+        moves' current without what changes faster: the loop's small fast
+        oscillations, a breakaway's transient) and the time the command
+        spent at the drive's limit [s].
 
     Examples
     --------
@@ -219,10 +219,10 @@ def _step_metrics(time, y, move, until):
 def _smoothed(time, y):
     # A channel low-passed at RINGING_CUTOFF with zero phase (forward and
     # backward Butterworth): a link's ringing (near 2 Hz) keeps its
-    # frequency and decay, a move's current its peak, while the noise (a
-    # recovered gauge reading carries its filter's inverse, which lifts
-    # noise near the Nyquist frequency; a drive's current its electrical
-    # lines) no longer makes the extrema.
+    # frequency and decay, a move's current its peak, while what is faster
+    # (a recovered gauge reading carries its filter's inverse, which lifts
+    # noise near the Nyquist frequency; the rigs' currents carry a 35 Hz
+    # oscillation of an encoder count or two) no longer makes the extrema.
     from scipy.signal import butter, sosfiltfilt
     nyquist = 0.5 / float(np.mean(np.diff(time)))
     if RINGING_CUTOFF >= nyquist or len(y) < 64:
