@@ -16,9 +16,10 @@ unit and length.  The fit is scipy's `~scipy.optimize.least_squares`
 (trust-region reflective, within the bounds of `DEFAULT_BOUNDS`), on the
 parameters scaled by their starting values (`SCALES` for those that start
 at 0), with the Jacobian by forward differences (steps of ``jacobian_step``,
-`JACOBIAN_STEP` by default, of each parameter's scale: the replays are piecewise smooth, the friction sticking
-and slipping) of one replay per free parameter and run, run in parallel on
-``workers`` processes (forked, so that any controller serves).
+`JACOBIAN_STEP` by default, of each parameter's scale: the replays are
+piecewise smooth, the friction sticking and slipping) of one replay per free
+parameter and run, run in parallel on ``workers`` processes (forked, so that
+any controller serves).
 
 Uncertainty
 -----------
