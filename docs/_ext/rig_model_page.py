@@ -548,8 +548,9 @@ def _gauge_gain_finding(found, units, c):
             "deflects by a set amount per hub acceleration (with a tip mass, its "
             "length times the acceleration over the frequency squared), so, as far "
             "as the rest of the model holds, what the rig's gauge reads beyond the "
-            "model's deflection is not a calibration that its loop sees but a motion "
-            "the model lacks between the encoder and the link's root.")
+            "model's deflection is not a calibration that its loop sees: the rig's "
+            "link swings further than the model's, driven harder than the model "
+            "drives it.")
 
 
 def _peak_bullet(found, c):
