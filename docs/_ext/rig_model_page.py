@@ -529,7 +529,7 @@ def _gauge_gain_finding(found, units, c):
         if name not in found[u]["free"]:
             continue
         gain = getattr(found[u]["params"], name)
-        s, m = ringing(found[u]["fitted"], c)
+        s, m = found[u]["rings"][c]
         s1, _ = ringing(found[u]["replay"](found[u]["params"].replace(**{name: 1.0})), c)
         if math.isnan(s1) or not abs(s1 - m) < abs(s - m):
             continue
