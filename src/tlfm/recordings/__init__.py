@@ -94,6 +94,12 @@ basta/quanser-2-dof-serial-flexible-link); `available` lists them:
 `unit_2026_controller` builds its LQG or H-infinity law as it ran on the
 rig (the law the ``lqg_stage1`` runs ran, with Quanser's LQR on stage 2).
 
+Replaying and fitting
+---------------------
+`replay` runs a recording's loop on the model, `replay_lumped` on Quanser's
+lumped model, `identify` fits the model's parameters to recordings, and
+`spectrum` reads which modes a channel carries (measured or replayed).
+
 Examples
 --------
 >>> import tlfm
@@ -116,6 +122,7 @@ from .identification import (DEFAULT_BOUNDS, DEFAULT_FREE, FIT_CHANNELS, Identif
                        identify)
 from .replays import (SETTLE_AFTER, Replay, ReplayMetrics, hold_bands, replay,
                       replay_lumped, replay_metrics)
+from .spectra import SPECTRUM_RESOLUTION, Spectrum, spectrum
 
 __all__ = [
     "Recording",
@@ -145,6 +152,9 @@ __all__ = [
     "replay_lumped",
     "SETTLE_AFTER",
     "hold_bands",
+    "spectrum",
+    "Spectrum",
+    "SPECTRUM_RESOLUTION",
     "identify",
     "Identification",
     "DEFAULT_FREE",
