@@ -7,7 +7,8 @@ its full-state run that the fit never saw, replayed on the data sheet, on
 the unit's reading and on Quanser's lumped model
 (`tlfm.recordings.replay_lumped`): the overlays, the fitted parameters with
 their standard errors, the RMS errors per channel and the issue's targets,
-and what the numbers leave unexplained, in sentences written from them.
+where each unit's gauges ring (their spectra, rig and fitted model), and
+what the numbers leave unexplained, in sentences written from them.
 
 Nothing is fitted here: the readings are the package's files (made by
 ``benchmarks/fit_rig_readings.py``), which may change; every number and
@@ -44,6 +45,17 @@ PEAK_TARGET = 0.10
 #: to this fraction (the same replay; the margin is for another machine's
 #: rounding, which a loop with encoders' counts can amplify).
 AGREEMENT = 1e-3
+
+#: The top of the band the gauges' spectra are compared in [Hz]: below the
+#: loops' 35 Hz oscillation and the model's fourth mode (62 Hz).
+SPECTRUM_TOP = 20.0
+
+#: How near gauge 1's peak lies to gauge 2's above link 1's ringing, as a
+#: fraction of gauge 2's, for the page to say it rings near link 2's mode.
+NEAR = 0.1
+
+#: The gauges, as the spectra figure orders them.
+GAUGES = ("gauge[0]", "gauge[1]")
 
 _LABEL = {"theta[0]": "hub 1", "theta[1]": "hub 2", "gauge[0]": "gauge 1",
           "gauge[1]": "gauge 2", "i_m[0]": "current 1", "i_m[1]": "current 2"}
@@ -319,7 +331,110 @@ def _unit_section(data, unit, lqr, sheet):
     found["free"] = tuple(reading["stderr"])
     found["params"] = params
     found["replay"] = lambda p: tlfm.replay(part, lqr, p).metrics
+    found["spectra"] = _spectra(data, unit, runs[f"reading {unit}"])
     return found
+
+
+def _spectra(data, unit, run):
+    """Each gauge's spectrum on the rig and in the fitted model, the band
+    above link 1's ringing they are compared in, and the model's third mode
+    with the hubs clamped (its frequency and its coordinates)."""
+    import tlfm
+
+    model = run.loop.plant.model
+    bands = tlfm.recordings.hold_bands(model)((0.0, 0.0))
+    data.check(bands is not None, f"{unit}'s model parts its modes' ringing bands "
+               "with stage 2 straight")
+    modes = tlfm.modal_analysis(model, theta2=0.0, hubs="clamped")
+    return {side: {c: tlfm.recordings.spectrum(rec, c) for c in GAUGES}
+            for side, rec in (("rig", run.measured), ("model", run.simulated))} | {
+        "band": (float(bands[0][1]), SPECTRUM_TOP),
+        "third": float(modes.frequency[2]),
+        "third_shares": np.abs(modes.vectors[2]) / np.abs(modes.vectors[2]).max()}
+
+
+def _spectra_figure(found):
+    """The gauges' spectra of each unit's validation window, rig and model."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(found), 2, figsize=(7.4, 5.6), sharex=True,
+                             layout="constrained", squeeze=False)
+    k = math.degrees(1) ** 2
+    for row, (unit, f) in zip(axes, found.items()):
+        sp = f["spectra"]
+        for ax, c in zip(row, GAUGES):
+            shown = []
+            for side, style in (("rig", {"color": "k", "lw": 1.3, "label": "measured"}),
+                                ("model", {"color": "C3", "lw": 1.1,
+                                           "label": "the unit's fitted reading"})):
+                s = sp[side][c]
+                inside = s.frequency <= SPECTRUM_TOP
+                ax.semilogy(s.frequency[inside], k * s.density[inside], **style)
+                shown.append(k * s.density[inside])
+            shown = np.concatenate(shown)
+            ax.set_ylim(shown[shown > 0].min() / 3, 3 * shown.max())
+            ax.axvline(sp["third"], color="C3", ls=":", lw=1,
+                       label="model's third mode, hubs clamped")
+            ax.axvspan(0, sp["band"][0], color="0.9", zorder=0)
+            ax.set_xlim(0, SPECTRUM_TOP)
+            ax.set_title(f"{unit}, {_LABEL[c]}", fontsize="medium")
+            ax.set_ylabel("[deg²/Hz]")
+            ax.grid(alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("frequency [Hz]")
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside lower center",
+               ncols=3, fontsize="small")
+    return fig
+
+
+def _spectra_text(data, found):
+    """Where the gauges peak above link 1's ringing: the sentences and checks."""
+    rig, model, shares = [], [], []
+    for unit, f in found.items():
+        sp = f["spectra"]
+        g1, g2 = sp["rig"]["gauge[0]"], sp["rig"]["gauge[1]"]
+        m1 = sp["model"]["gauge[0]"]
+        band = sp["band"]
+        p1, p2, pm = g1.peak(band), g2.peak(band), m1.peak(band)
+        data.check(abs(p1 - p2) <= NEAR * p2, f"on {unit} the rig's gauge 1 peaks "
+                   "within 10 % of its gauge 2 above link 1's ringing")
+        third = sp["third"]
+        data.check(abs(pm - third) <= 0.05 * third, f"on {unit} the model's gauge 1 "
+                   "peaks within 5 % of its third clamped-hub mode")
+        q = sp["third_shares"]
+        data.check(int(np.argmax(q)) == 3 and q[4] > 0.3, f"on {unit} the model's third "
+                   "clamped-hub mode is link 1's second assumed mode with link 2's "
+                   "first")
+        below, above = g1.at(pm) / m1.at(pm), m1.at(p1) / g1.at(p1)
+        data.check(below < 1 and above < 1, f"on {unit} each side's gauge-1 peak is "
+                   "lower on the other side")
+        rig.append(f"at {num(p1, 3)} Hz on {unit}, beside its gauge 2's peak "
+                   f"({num(p2, 3)} Hz)")
+        model.append(f"at {num(pm, 3)} Hz on {unit}, by its third mode with the hubs "
+                     f"clamped ({num(third, 3)} Hz), where the rig's density is "
+                     f"{num(1 / below, 2)} times lower than the model's, while at the "
+                     f"rig's peak the model's is {num(1 / above, 2)} times lower than "
+                     "the rig's")
+        shares.append(num(q[4], 2))
+    resolution = found[next(iter(found))]["spectra"]["rig"]["gauge[0]"].resolution
+    lo = _and([f"{num(f['spectra']['band'][0], 3)} Hz on {u}" for u, f in found.items()])
+    data.table("spectra", (
+        f"Above link 1's ringing band (from {lo} to {short(SPECTRUM_TOP)} Hz, in "
+        f"bins of {num(resolution, 3)} Hz), the rig's "
+        f"gauge 1 peaks {_and(rig)}: near link 2's mode, which the spectra do not "
+        "part from a mode of link 1's own there.  "
+        f"The fitted model's gauge 1 peaks instead {'; '.join(model)}.  That mode is "
+        f"link 1's second assumed mode, with link 2's first at {_and(shares)} of it "
+        "(`tlfm.modal_analysis`): the model's link 1 rocks the body at its tip "
+        "against link 2 at a frequency where the rig's gauges show no peak, and "
+        "rings less than the rig's near link 2's mode.  How link 1's tip carries "
+        "stage 2 is where the model parts from the rig at these frequencies.\n"))
+    peaks = _and([f"{num(f['spectra']['rig']['gauge[0]'].peak(f['spectra']['band']), 3)} "
+                  f"Hz on {u}" for u, f in found.items()])
+    return (f"**Link 1's tip.**  The rig's gauge 1 rings near link 2's mode "
+            f"(at {peaks}), where the model's rings less, and the model's link 1 has a "
+            "mode at its tip where the rig's gauges show none (see where the gauges "
+            "ring, above): the coupling of the two stages at link 1's tip.")
 
 
 # ----------------------------------------------------------------------
@@ -589,10 +704,11 @@ def _peak_bullet(found, c):
             "hold before moves its peak even when the move's swing is right.")
 
 
-def _unexplained(data, found):
+def _unexplained(data, found, coupling):
     bullets = [_hub_holds(found, stage) for stage in (0, 1)]
     bullets += [_ringing_bullet(found, c) for c in ("gauge[0]", "gauge[1]")]
     bullets += [_peak_bullet(found, c) for c in ("i_m[0]", "i_m[1]")]
+    bullets.append(coupling)
     for u, f in found.items():
         other = [_LABEL[c] for c in CHANNELS if f["ratios"][c] > RATIO_TARGET]
         if other:
@@ -619,5 +735,6 @@ def generate(srcdir):
     data["ratio_target"] = short(RATIO_TARGET)
     data["ringing_target"] = pct(RINGING_TARGET, 1)
     data["peak_target"] = pct(PEAK_TARGET, 1)
-    _unexplained(data, found)
+    data.figure("spectra", _spectra_figure(found))
+    _unexplained(data, found, _spectra_text(data, found))
     data.write(srcdir)
