@@ -68,6 +68,19 @@ from tlfm.recordings.replays import RINGING_CUTOFF
 #:   drive 2's peak 22 % high;
 #: * the rotary inertia at link 1's tip, ``Jt1``, or hub 2's, ``Jh2``: each
 #:   stays within 4 % of the data sheet's, the ratios within 0.05 of FREE's.
+#:   Started lower (with EI1 lowered to keep link 1's ringing), ``Jt1``
+#:   stays near where it starts and the fitted window's cost falls with it:
+#:   on unit 2011 0.296, 0.248, 0.217, 0.189 from 0.083 (the data sheet's
+#:   remainder of J12), 0.04, 0.02, 0.008 kg m^2, with gauge 1's ratio 0.56,
+#:   0.45, 0.37, 0.35 and hub 1's 0.75, 0.73, 0.55, 0.66, but current 1's
+#:   0.51, 0.57, 0.59, 0.59; on unit 2026 0.1366 against 0.1202 from 0.04.
+#:   The lighter tip lowers drive 1's peak current (unit 2026: -12 % from
+#:   -8 %) and raises link 2's mode (unit 2011 from 0.008: +11.8 %), and the
+#:   model's rocking mode of link 1's tip (9.6-10.7 Hz, which the rig's
+#:   gauges do not show: the rig model page's spectra) moves but stays: a
+#:   cost that falls with a field the fit cannot move is the model's
+#:   structure at link 1's tip, not a finding about Jt1, so FREE keeps the
+#:   data sheet's.
 #:
 #: A larger Jacobian step (``--jacobian-step 0.05``, ``0.1``) ends unit 2011's
 #: fit at a lower cost (0.243, 0.237 against 0.296), its validation ratios
