@@ -401,6 +401,8 @@ def _spectra_text(data, found):
         third = sp["third"]
         data.check(abs(pm - third) <= 0.05 * third, f"on {unit} the model's gauge 1 "
                    "peaks within 5 % of its third clamped-hub mode")
+        # The coordinates: the hub angles (0 with the hubs clamped), then
+        # each link's assumed modes, two per link (the replays' basis).
         q = sp["third_shares"]
         data.check(int(np.argmax(q)) == 3 and q[4] > 0.3, f"on {unit} the model's third "
                    "clamped-hub mode is link 1's second assumed mode with link 2's "
@@ -425,7 +427,7 @@ def _spectra_text(data, found):
         "part from a mode of link 1's own there.  "
         f"The fitted model's gauge 1 peaks instead {'; '.join(model)}.  That mode is "
         f"link 1's second assumed mode, with link 2's first at {_and(shares)} of it "
-        "(`tlfm.modal_analysis`): the model's link 1 rocks the body at its tip "
+        "in its coordinates (`tlfm.modal_analysis`): the model's link 1 rocks the body at its tip "
         "against link 2 at a frequency where the rig's gauges show no peak, and "
         "rings less than the rig's near link 2's mode.  How link 1's tip carries "
         "stage 2 is where the model parts from the rig at these frequencies.\n"))
