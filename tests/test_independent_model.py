@@ -37,11 +37,9 @@ def test_tip_bodies_are_link_2_and_payload_about_link_1s_tip(loaded_params, chan
     assert link1[1] ** 2 <= link1[0] * link1[2]
 
 
-def _clamped_beam_with_body(EI, m, L, body, elements=40):
-    """Natural frequencies [rad/s] of a clamped Euler-Bernoulli beam (Hermite
-    cubic elements) carrying a rigid body at its tip: mass M, first moment S
-    and inertia J about the tip, kinetic energy 1/2 (M w'^2 + 2 S w' s' + J s'^2)
-    in the tip's velocity w' and slope rate s'."""
+def _beam(EI, m, L, elements=40):
+    """Stiffness and mass of a uniform Euler-Bernoulli beam in Hermite cubic
+    elements, over its nodes' (deflection, slope), root node first."""
     h, rho = L / elements, m / L
     k = EI / h ** 3 * np.array([[12, 6 * h, -12, 6 * h], [6 * h, 4 * h * h, -6 * h, 2 * h * h],
                                 [-12, -6 * h, 12, -6 * h], [6 * h, 2 * h * h, -6 * h, 4 * h * h]])
@@ -53,6 +51,15 @@ def _clamped_beam_with_body(EI, m, L, body, elements=40):
         idx = slice(2 * e, 2 * e + 4)
         K[idx, idx] += k
         M[idx, idx] += me
+    return K, M
+
+
+def _clamped_beam_with_body(EI, m, L, body, elements=40):
+    """Natural frequencies [rad/s] of a clamped Euler-Bernoulli beam (Hermite
+    cubic elements) carrying a rigid body at its tip: mass M, first moment S
+    and inertia J about the tip, kinetic energy 1/2 (M w'^2 + 2 S w' s' + J s'^2)
+    in the tip's velocity w' and slope rate s'."""
+    K, M = _beam(EI, m, L, elements)
     mass, moment, inertia = body
     M[-2:, -2:] += [[mass, moment], [moment, inertia]]
     w2 = sla.eigh(K[2:, 2:], M[2:, 2:], eigvals_only=True)     # clamped root
@@ -107,6 +114,59 @@ def test_one_clamped_mass_mode_gives_link_1s_frequency_exactly(loaded_params):
 
     assert link1("clamped-mass") == pytest.approx(fem, rel=1e-6)
     assert link1("clamped-free") > fem * (1 + 1e-3)
+
+
+def _straight_arm_with_joints_held(p, elements=40):
+    """Natural frequencies [Hz] of both links as one structure: finite
+    elements of link 1, clamped at joint 1, and of link 2 in line with it,
+    whose root node is link 1's tip node (joint 2 held: link 2's root turns
+    with link 1's tip).  Hub 2 (``mh2``) and the rotary inertias that turn
+    with link 1's tip (``Jh2``, ``Jt1``) sit at that node, the payload at
+    link 2's end.  Drive 2's rotor turns with its housing here: its inertia
+    about the housing's rate (``Jr2 / Kg2^2``, 1e-6 kg m^2 on the rig) is
+    left out, as the model leaves it out."""
+    K1, M1 = _beam(p.EI1, p.m1, p.L1, elements)
+    K2, M2 = _beam(p.EI2, p.m2, p.L2, elements)
+    n1, n = K1.shape[0], K1.shape[0] + K2.shape[0] - 2
+    K, M = np.zeros((n, n)), np.zeros((n, n))
+    K[:n1, :n1] += K1
+    M[:n1, :n1] += M1
+    K[n1 - 2:, n1 - 2:] += K2
+    M[n1 - 2:, n1 - 2:] += M2
+    M[n1 - 2, n1 - 2] += p.mh2
+    M[n1 - 1, n1 - 1] += p.Jh2 + p.Jt1
+    M[-2, -2] += p.Mp
+    M[-1, -1] += p.Jp
+    w2 = sla.eigh(K[2:, 2:], M[2:, 2:], eigvals_only=True)     # joint 1 held
+    return np.sqrt(w2) / (2 * np.pi)
+
+
+@pytest.mark.parametrize("changes", [{}, {"Jt1": 0.05, "Jh2": 0.002}, "quanser"])
+def test_joints_held_the_arm_rings_at_the_modes_of_both_links_joined(loaded_params,
+                                                                    changes):
+    """With both joints held and stage 2 straight, the model's four lowest
+    modes are those of the two links joined as one structure in finite
+    elements, the modes where link 1's tip carries link 2's root (the
+    Quanser rig's third, link 1's second mode against link 2's first, near
+    10 Hz, is one).  The assumed modes are a Ritz basis, so they bound each
+    frequency from above; four clamped-mass modes per link are within 1e-4
+    of the elements (5e-5 here), whose own error at 40 elements is below
+    1e-6.
+
+    Defects: link 2's deflection not riding on link 1's tip slope in the
+    mass matrix, a body at link 1's tip left out or turning with the wrong
+    frame, a coupling term's sign or factor."""
+    p = (tlfm.TLFMParameters.quanser_2dsfl() if changes == "quanser"
+         else loaded_params.replace(**changes))
+    model = tlfm.TLFMModel(p, n_modes=4, mode_shapes="clamped-mass")
+    modes = tlfm.analysis.natural_frequencies(model, 0.0, hubs="clamped")[:4]
+    fem = _straight_arm_with_joints_held(p)[:4]
+    assert np.all(modes >= fem * (1 - 1e-6)), modes / fem - 1
+    assert np.all(modes <= fem * (1 + 1e-4)), modes / fem - 1
+    # Link 2's coupling matters: link 1 alone, carrying link 2 rigid, has
+    # other frequencies.
+    rigid = _clamped_beam_with_body(p.EI1, p.m1, p.L1, _rod_and_points(p))[:2] / (2 * np.pi)
+    assert abs(rigid[1] / modes[2] - 1) > 1e-2
 
 
 # ----------------------------------------------------------------------
