@@ -4,8 +4,9 @@ Run:  python benchmarks/fit_rig_readings.py [--unit unit-2011 unit-2026]
       [--out src/tlfm/data/readings] [--workers 2] [--max-nfev 150]
       [--free F1,F2,...] [--stribeck-starts 0.1,0.3,1.0] [--jacobian-step 0.01]
 
-For each unit, `tlfm.identify` fits `FREE` (friction, the links' damping,
-link 1's rigidity, the gauges' gains and slopes) to the first
+For each unit, `tlfm.identify` fits `FREE` (friction, the links' damping
+and rigidities, the gauges' gains and slopes, drive 1's inertia and the
+tip body's, from `light_tip_start`) to the first
 part of its full-state LQR run, replayed with Quanser's controller as the
 rig ran it (`tlfm.quanser_lqr_controller`, 500 Hz, its 40 Hz and 2 Hz
 filters), and validates on the rest of the run, which the fit never saw:
@@ -38,59 +39,74 @@ from tlfm.recordings.identification import JACOBIAN_STEP
 from tlfm.recordings.replays import RINGING_CUTOFF
 
 #: The fitted fields: the joints' viscous, Coulomb and breakaway friction
-#: and Stribeck speeds, the links' damping, link 1's rigidity, the gauges'
-#: gains and their slopes with their joint's angle (which start from
-#: `Recording.gauge_slopes`).  Link 2's rigidity keeps the data sheet's: at
-#: it, link 2's closed-loop mode rings within 0.4 % of both units' (5.5-5.6
-#: Hz); freed, the fit softens the link to 0.26-0.29 N m^2, its mode 20-23 %
-#: low, for at most 0.06 off the RMS ratios (``--free`` with EI2 shows it).
-#: Link 1's rigidity carries its ringing frequency (a fit of drive 1's
-#: inertia instead, with the data sheet's EI1, left link 1 ringing 7-13 %
-#: low in closed loop).  The breakaway levels and the Stribeck speeds act
-#: only above the Coulomb levels (max(stiction, coulomb)): they are fitted
-#: in a second stage, from the first stage's fit of the rest, the breakaway
+#: and Stribeck speeds, the links' damping and rigidities, the gauges' gains
+#: and their slopes with their joint's angle (which start from
+#: `Recording.gauge_slopes`), drive 1's inertia and the rotary inertia of the
+#: body at link 1's tip (which starts at `LIGHT_TIP`).  The inertias are what
+#: the gauges' spectra asked for (the rig model page: where the gauges ring):
+#: with the data sheet's tip body, the remainder of Quanser's J12 as a rotary
+#: inertia at link 1's tip (0.083 kg m^2, a radius of gyration of 25 cm for
+#: drive 2's 1.37 kg), the model's gauge 1 carried 1-8 % of the rig's
+#: variance in link 2's band (data sheet and earlier readings alike), and
+#: rang at a mode of link 1's tip near 10 Hz that the rig's gauges do not
+#: show; lighter, the tip lets link 2's mode
+#: into link 1 as the rig's does, and drive 1's inertia takes up what the
+#: drives' currents need.  With the tip body, link 2's rigidity is freed
+#: too: with the data sheet's tip it fitted a link whose mode rang 20-23 %
+#: low; with a light tip, both units' fits give 0.29-0.35 N m^2 (the data
+#: sheet's 0.46) with link 2 ringing within 3 % of the rig's.  Link 1's
+#: rigidity carries its ringing frequency (a fit of drive 1's inertia
+#: instead, with the data sheet's EI1, left link 1 ringing 7-13 % low in
+#: closed loop).  The breakaway levels and the Stribeck speeds act only
+#: above the Coulomb levels (max(stiction, coulomb)): they are fitted in a
+#: second stage, from the first stage's fit of the rest, the breakaway
 #: levels starting from the torques the drives hold between moves
-#: (`hold_torques`) or above the fitted Coulomb levels, where the fit's
-#: steps see them, the Stribeck speeds from each of `STRIBECK_STARTS`.
+#: (`hold_torques`) or above the fitted Coulomb levels, where the fit's steps
+#: see them, the Stribeck speeds from each of `STRIBECK_STARTS`.
 #:
-#: Tried beside this set (``--free`` with FREE plus the fields named;
-#: validation ratios fitted / lumped for hub 1, hub 2, gauge 1, gauge 2,
-#: current 1, current 2):
+#: The earlier set (without EI2, Jh1, Jt1, from the data sheet's tip)
+#: ended at a cost of 0.296 (unit 2011) and 0.1366 (unit 2026) against this
+#: set's 0.111 and 0.0964; its validation ratios (fitted / lumped for hub 1,
+#: hub 2, gauge 1, gauge 2, current 1, current 2) were 0.75 0.40 0.56 0.56
+#: 0.51 0.23 and 0.28 0.17 0.40 0.33 0.37 0.11, this set's 0.46 0.40 0.28
+#: 0.42 0.43 0.28 and 0.28 0.15 0.26 0.24 0.38 0.10.  Tried beside this set
+#: or the earlier one (``--free`` with the fields named):
 #:
-#: * the payload's mass and link 2's rigidity, ``Mp,EI2``: both units fit a
-#:   payload of 0.26-0.29 kg against the data sheet's 0.157 and every ratio
-#:   falls (unit 2011: 0.61 0.34 0.37 0.47 0.50 0.27; unit 2026: 0.25 0.15
-#:   0.31 0.29 0.34 0.09), but link 2 then rings 18-28 % below the rig's:
-#:   the heavier payload stands in for a coupling of the stages that the
-#:   model lacks, not for a payload the rig carries;
-#: * the gearboxes' efficiencies, ``eta_g1,eta_g2``: the fit ends at a higher
-#:   cost on unit 2011 (0.36 against 0.30), every ratio but hub 1's higher,
-#:   drive 2's peak 22 % high;
-#: * the rotary inertia at link 1's tip, ``Jt1``, or hub 2's, ``Jh2``: each
-#:   stays within 4 % of the data sheet's, the ratios within 0.05 of FREE's.
-#:   Started lower (with EI1 lowered to keep link 1's ringing), ``Jt1``
-#:   stays near where it starts and the fitted window's cost falls with it:
-#:   on unit 2011 0.296, 0.248, 0.217, 0.189 from 0.083 (the data sheet's
-#:   remainder of J12), 0.04, 0.02, 0.008 kg m^2, with gauge 1's ratio 0.56,
-#:   0.45, 0.37, 0.35 and hub 1's 0.75, 0.73, 0.55, 0.66, but current 1's
-#:   0.51, 0.57, 0.59, 0.59; on unit 2026 0.1366 against 0.1202 from 0.04.
-#:   The lighter tip lowers drive 1's peak current (unit 2026: -12 % from
-#:   -8 %) and raises link 2's mode (unit 2011 from 0.008: +11.8 %), and the
-#:   model's rocking mode of link 1's tip (9.6-10.7 Hz, which the rig's
-#:   gauges do not show: the rig model page's spectra) moves but stays: a
-#:   cost that falls with a field the fit cannot move is the model's
-#:   structure at link 1's tip, not a finding about Jt1, so FREE keeps the
-#:   data sheet's.
+#: * the tip body alone, ``Jt1`` with the earlier set: it stays where it
+#:   starts, and the fitted window's cost falls with it (unit 2011: 0.296,
+#:   0.248, 0.217, 0.189 from 0.083, 0.04, 0.02, 0.008 kg m^2), but link 2's
+#:   mode rises (+11.8 % from 0.008) and drive 1's peak current falls: the
+#:   tip needs link 2's rigidity and drive 1's inertia beside it;
+#: * the payload's mass and link 2's rigidity, ``Mp,EI2``, with the earlier
+#:   set: both units fit a payload of 0.26-0.29 kg against the data sheet's
+#:   0.157 and every ratio falls (unit 2011: 0.61 0.34 0.37 0.47 0.50 0.27;
+#:   unit 2026: 0.25 0.15 0.31 0.29 0.34 0.09), but link 2 then rings 18-28 %
+#:   below the rig's: the heavier payload stood in for the coupling of the
+#:   stages at link 1's tip, not for a payload the rig carries;
+#: * the gearboxes' efficiencies, ``eta_g1,eta_g2``, with the earlier set:
+#:   the fit ends at a higher cost on unit 2011 (0.36 against 0.30), every
+#:   ratio but hub 1's higher, drive 2's peak 22 % high;
+#: * hub 2's inertia, ``Jh2``, with the earlier set: it stays within 2 % of
+#:   the data sheet's, the ratios within 0.05.
 #:
-#: A larger Jacobian step (``--jacobian-step 0.05``, ``0.1``) ends unit 2011's
-#: fit at a lower cost (0.243, 0.237 against 0.296), its validation ratios
-#: up to 0.10 better (0.05) or 0.19 worse (0.1): near-equal optima of a
-#: stick-slip cost that validate differently.  The spread between them is
-#: how loosely the friction model pins the rig, not a better fit; the
-#: readings keep the default step.
+#: A larger Jacobian step (``--jacobian-step 0.05``, ``0.1``) ended unit
+#: 2011's fit of the earlier set at a lower cost (0.243, 0.237 against
+#: 0.296), its validation ratios up to 0.10 better (0.05) or 0.19 worse
+#: (0.1): near-equal optima of a stick-slip cost that validate differently.
+#: The spread between them is how loosely the friction model pins the rig,
+#: not a better fit; the readings keep the default step.
 FREE = ("Beq1", "Beq2", "coulomb1", "coulomb2", "stiction1", "stiction2",
         "stribeck_speed1", "stribeck_speed2", "zeta1", "zeta2", "gauge_gain1",
-        "gauge_gain2", "gauge_slope1", "gauge_slope2", "EI1")
+        "gauge_gain2", "gauge_slope1", "gauge_slope2", "EI1", "EI2", "Jh1", "Jt1")
+
+#: Where the fit starts the rotary inertia of the body at link 1's tip
+#: (drive 2's housing), when ``Jt1`` is free [kg m^2]: a fifth of the data
+#: sheet's (a radius of gyration of 11 cm for drive 2's 1.37 kg, against
+#: the data sheet's 25 cm).  From the data sheet's the fit stays where it
+#: starts: the cost falls with a lighter tip along a valley, with link 1's
+#: rigidity, that its steps do not follow (see FREE).  Both units' fits end
+#: lighter still (0.0014 and 0.017 kg m^2).
+LIGHT_TIP = 0.0175
 
 #: Where the fit's second stage starts the joints' Stribeck speeds [rad/s]:
 #: one fit from each, from a tenth of the moves' rates to the moves' own
@@ -115,6 +131,27 @@ def split(unit):
     first, last = float(rec.time[0]), float(rec.time[-1])
     return ({"run": call, "window": [first, cut]}, {"run": call, "window": [cut, last]},
             rec.window(first, cut), rec.window(cut, last))
+
+
+def light_tip_start(params, free):
+    """The start with link 1's tip body at `LIGHT_TIP`, if ``Jt1`` is free.
+
+    Link 1's rigidity then starts where link 1's first mode with the hubs
+    clamped stays the data sheet's (`tlfm.modal_analysis`), so that the
+    fit starts with link 1 ringing where the data sheet puts it.
+    """
+    if "Jt1" not in free:
+        return params
+    from scipy.optimize import brentq
+
+    def first_mode(p):
+        return tlfm.modal_analysis(p, theta2=0.0, n_modes=2, hubs="clamped",
+                                   mode_shapes="clamped-mass").frequency[0]
+
+    target, light = first_mode(params), params.replace(Jt1=LIGHT_TIP)
+    lo, hi = tlfm.recordings.DEFAULT_BOUNDS["EI1"]
+    EI1 = brentq(lambda e: first_mode(light.replace(EI1=e)) - target, lo, hi)
+    return light.replace(EI1=EI1)
 
 
 def hold_torques(rec, params):
@@ -151,7 +188,7 @@ def main():
         fitted_on, validated_on, fit_part, check_part = split(unit)
         start = time.perf_counter()
         free = args.free.split(",")
-        params = tlfm.TLFMParameters.quanser_2dsfl()
+        params = light_tip_start(tlfm.TLFMParameters.quanser_2dsfl(), free)
         # The gauges' slopes start from the line through their readings in
         # the holds (`Recording.gauge_slopes`): from 0, the fit's first steps
         # are too small to move the hubs' stops, and it ends there.
