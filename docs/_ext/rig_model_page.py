@@ -50,10 +50,6 @@ AGREEMENT = 1e-3
 #: loops' 35 Hz oscillation and the model's fourth mode (62 Hz).
 SPECTRUM_TOP = 20.0
 
-#: How near gauge 1's peak lies to gauge 2's above link 1's ringing, as a
-#: fraction of gauge 2's, for the page to say it rings near link 2's mode.
-NEAR = 0.1
-
 #: The gauges, as the spectra figure orders them.
 GAUGES = ("gauge[0]", "gauge[1]")
 
@@ -331,26 +327,29 @@ def _unit_section(data, unit, lqr, sheet):
     found["free"] = tuple(reading["stderr"])
     found["params"] = params
     found["replay"] = lambda p: tlfm.replay(part, lqr, p).metrics
-    found["spectra"] = _spectra(data, unit, runs[f"reading {unit}"])
+    found["spectra"] = _spectra(data, unit, runs)
     return found
 
 
-def _spectra(data, unit, run):
-    """Each gauge's spectrum on the rig and in the fitted model, the band
-    above link 1's ringing they are compared in, and the model's third mode
-    with the hubs clamped (its frequency and its coordinates)."""
+def _spectra(data, unit, runs):
+    """Each gauge's spectrum on the rig, on the data sheet and on the fitted
+    reading; the model's ringing bands of links 1 and 2 with stage 2
+    straight; the reading's third mode with the hubs clamped."""
     import tlfm
 
-    model = run.loop.plant.model
+    fitted = runs[f"reading {unit}"]
+    model = fitted.loop.plant.model
     bands = tlfm.recordings.hold_bands(model)((0.0, 0.0))
     data.check(bands is not None, f"{unit}'s model parts its modes' ringing bands "
                "with stage 2 straight")
     modes = tlfm.modal_analysis(model, theta2=0.0, hubs="clamped")
+    sides = (("rig", fitted.measured), ("model", fitted.simulated),
+             ("sheet", runs["data sheet"].simulated))
     return {side: {c: tlfm.recordings.spectrum(rec, c) for c in GAUGES}
-            for side, rec in (("rig", run.measured), ("model", run.simulated))} | {
+            for side, rec in sides} | {
         "band": (float(bands[0][1]), SPECTRUM_TOP),
-        "third": float(modes.frequency[2]),
-        "third_shares": np.abs(modes.vectors[2]) / np.abs(modes.vectors[2]).max()}
+        "link2": (float(bands[1][0]), float(bands[1][1])),
+        "third": float(modes.frequency[2])}
 
 
 def _spectra_figure(found):
@@ -365,6 +364,8 @@ def _spectra_figure(found):
         for ax, c in zip(row, GAUGES):
             shown = []
             for side, style in (("rig", {"color": "k", "lw": 1.3, "label": "measured"}),
+                                ("sheet", {"color": "C0", "lw": 0.9,
+                                           "label": "data sheet"}),
                                 ("model", {"color": "C3", "lw": 1.1,
                                            "label": "the unit's fitted reading"})):
                 s = sp[side][c]
@@ -374,7 +375,7 @@ def _spectra_figure(found):
             shown = np.concatenate(shown)
             ax.set_ylim(shown[shown > 0].min() / 3, 3 * shown.max())
             ax.axvline(sp["third"], color="C3", ls=":", lw=1,
-                       label="model's third mode, hubs clamped")
+                       label="the reading's third mode, hubs clamped")
             ax.axvspan(0, sp["band"][0], color="0.9", zorder=0)
             ax.set_xlim(0, SPECTRUM_TOP)
             ax.set_title(f"{unit}, {_LABEL[c]}", fontsize="medium")
@@ -383,60 +384,52 @@ def _spectra_figure(found):
     for ax in axes[-1]:
         ax.set_xlabel("frequency [Hz]")
     fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside lower center",
-               ncols=3, fontsize="small")
+               ncols=2, fontsize="small")
     return fig
 
 
+def _link2_share(sp, side):
+    """Gauge 1's variance in link 2's ringing band, ``side`` over the rig."""
+    return (sp[side]["gauge[0]"].power(sp["link2"])
+            / sp["rig"]["gauge[0]"].power(sp["link2"]))
+
+
 def _spectra_text(data, found):
-    """Where the gauges peak above link 1's ringing: the sentences and checks."""
-    rig, model, shares = [], [], []
+    """Where the gauges peak above link 1's ringing: the sentences, the
+    checks, and the bullet of what remains unexplained (None if the
+    readings' link 1 carries link 2's mode as the rig's does)."""
+    peaks, shares, thirds = [], [], []
     for unit, f in found.items():
         sp = f["spectra"]
-        g1, g2 = sp["rig"]["gauge[0]"], sp["rig"]["gauge[1]"]
-        m1 = sp["model"]["gauge[0]"]
         band = sp["band"]
-        p1, p2, pm = g1.peak(band), g2.peak(band), m1.peak(band)
-        data.check(abs(p1 - p2) <= NEAR * p2, f"on {unit} the rig's gauge 1 peaks "
-                   "within 10 % of its gauge 2 above link 1's ringing")
+        rig1, rig2 = (sp["rig"][c].peak(band) for c in GAUGES)
+        mod1, mod2 = (sp["model"][c].peak(band) for c in GAUGES)
+        peaks.append(f"on {unit} at {num(rig1, 3)} Hz, its gauge 2 at {num(rig2, 3)} "
+                     f"Hz (the fitted reading's: {num(mod1, 3)} and {num(mod2, 3)} Hz)")
+        lo, hi = sp["link2"]
+        shares.append(f"on {unit} ({num(lo, 3)}–{num(hi, 3)} Hz) "
+                      f"{num(_link2_share(sp, 'model'), 2)} of the rig's on the fitted "
+                      f"reading and {num(_link2_share(sp, 'sheet'), 2)} on the data sheet")
         third = sp["third"]
-        data.check(abs(pm - third) <= 0.05 * third, f"on {unit} the model's gauge 1 "
-                   "peaks within 5 % of its third clamped-hub mode")
-        # The coordinates: the hub angles (0 with the hubs clamped), then
-        # each link's assumed modes, two per link (the replays' basis).
-        q = sp["third_shares"]
-        data.check(int(np.argmax(q)) == 3 and q[4] > 0.3, f"on {unit} the model's third "
-                   "clamped-hub mode is link 1's second assumed mode with link 2's "
-                   "first")
-        below, above = g1.at(pm) / m1.at(pm), m1.at(p1) / g1.at(p1)
-        data.check(below < 1 and above < 1, f"on {unit} each side's gauge-1 peak is "
-                   "lower on the other side")
-        rig.append(f"at {num(p1, 3)} Hz on {unit}, beside its gauge 2's peak "
-                   f"({num(p2, 3)} Hz)")
-        model.append(f"at {num(pm, 3)} Hz on {unit}, by its third mode with the hubs "
-                     f"clamped ({num(third, 3)} Hz), where the rig's density is "
-                     f"{num(1 / below, 2)} times lower than the model's, while at the "
-                     f"rig's peak the model's is {num(1 / above, 2)} times lower than "
-                     "the rig's")
-        shares.append(num(q[4], 2))
+        ratio = sp["model"]["gauge[0]"].at(third) / sp["rig"]["gauge[0]"].at(third)
+        thirds.append(f"on {unit} at {num(third, 3)} Hz, where the reading's gauge 1 "
+                      f"has {num(ratio, 2)} times the rig's density")
     resolution = found[next(iter(found))]["spectra"]["rig"]["gauge[0]"].resolution
     lo = _and([f"{num(f['spectra']['band'][0], 3)} Hz on {u}" for u, f in found.items()])
     data.table("spectra", (
         f"Above link 1's ringing band (from {lo} to {short(SPECTRUM_TOP)} Hz, in "
-        f"bins of {num(resolution, 3)} Hz), the rig's "
-        f"gauge 1 peaks {_and(rig)}: near link 2's mode, which the spectra do not "
-        "part from a mode of link 1's own there.  "
-        f"The fitted model's gauge 1 peaks instead {'; '.join(model)}.  That mode is "
-        f"link 1's second assumed mode, with link 2's first at {_and(shares)} of it "
-        "in its coordinates (`tlfm.modal_analysis`): the model's link 1 rocks the body at its tip "
-        "against link 2 at a frequency where the rig's gauges show no peak, and "
-        "rings less than the rig's near link 2's mode.  How link 1's tip carries "
-        "stage 2 is where the model parts from the rig at these frequencies.\n"))
-    peaks = _and([f"{num(f['spectra']['rig']['gauge[0]'].peak(f['spectra']['band']), 3)} "
-                  f"Hz on {u}" for u, f in found.items()])
-    return (f"**Link 1's tip.**  The rig's gauge 1 rings near link 2's mode "
-            f"(at {peaks}), where the model's rings less, and the model's link 1 has a "
-            "mode at its tip where the rig's gauges show none (see where the gauges "
-            "ring, above): the coupling of the two stages at link 1's tip.")
+        f"bins of {num(resolution, 3)} Hz), the rig's gauge 1 peaks "
+        + "; ".join(peaks) + ".  In link 2's ringing band, gauge 1's variance is "
+        + "; ".join(shares) + ": how much of link 2's mode link 1 carries.  The "
+        "fitted reading's third mode with the hubs clamped (`tlfm.modal_analysis`) "
+        "lies " + "; ".join(thirds) + ".\n"))
+    low = [u for u, f in found.items() if _link2_share(f["spectra"], "model") < 0.5]
+    if not low:
+        return None
+    return (f"**Link 2's mode in link 1.**  On {_and(low)} the fitted reading's gauge 1 "
+            "carries less than half the rig's variance in link 2's ringing band (see "
+            "where the gauges ring, above): the model couples the two stages at link "
+            "1's tip more weakly than the rig.")
 
 
 # ----------------------------------------------------------------------

@@ -39,14 +39,15 @@ READINGS = (
      r"load, :math:`L_{b1}`, :math:`L_{b2}`",
      lambda q: (q["Lb1"], q["Lb2"])),
     (("EI1", "EI2"), r":math:`E w_i t_i^3 / 12` from the strips' width and "
-     r"thickness",
+     r"thickness (the identified readings fit both, :doc:`rig_model`)",
      lambda q: tuple(q["E"] * q[f"w{i}"] * q[f"t{i}"] ** 3 / 12 for i in (1, 2))),
     (("m1", "m2"), r":math:`\rho\, w_i t_i L_{bi}`, with the density that "
      r"gives Table 2's link masses",
      lambda q: tuple(q["rho"] * q[f"w{i}"] * q[f"t{i}"] * q[f"Lb{i}"]
                      for i in (1, 2))),
     (("Jh1",), r":math:`K_{g1}^2 J_{m1} + J_{1,fix}`: drive 1's rotor and its "
-     r"fixture, as Quanser's :math:`J_{11}`",
+     r"fixture, as Quanser's :math:`J_{11}` (the identified readings fit it, "
+     r":doc:`rig_model`)",
      lambda q: (q["Kg1"] ** 2 * q["Jm1"] + q["J1fix"],)),
     (("Jh2",), r":math:`J_{2,fix}`: drive 2's fixture, which turns with "
      r"link 2's root",
@@ -58,7 +59,8 @@ READINGS = (
      r"effector (drive 2 and its mount), at link 1's tip",
      lambda q: (q["M12"] - q["rho"] * q["w2"] * q["t2"] * q["Lb2"] - q["M22"],)),
     (("Jt1",), r"what remains of :math:`J_{12}` after the bodies the model "
-     r"places beyond link 1, as a rotary inertia at link 1's tip",
+     r"places beyond link 1, as a rotary inertia at link 1's tip (the "
+     r"identified readings fit it, :doc:`rig_model`)",
      None),
     (("Mp", "Jp"), r":math:`M_{22}` and :math:`M_{22}(a_{22}^2 + b_{22}^2)/12`: "
      r"link 2's end effector as the payload",

@@ -530,7 +530,10 @@ class TLFMParameters:
           frame.  The model's rigid-arm inertia beyond link 1 is then J12
           exactly.  A radius of gyration of 0.25 m for 1.37 kg is more than
           a drive's housing alone: the CAD value holds inertia this reading
-          can place nowhere else.
+          can place nowhere else.  The identified readings fit a lighter
+          tip body (``Jt1``), with drive 1's inertia ``Jh1`` beside it: the
+          rigs' gauges say where the inertia turns (the docs page "The
+          model against the real rig").
         * ``Beq1 = B11 = 4.0``, ``Beq2 = B21 = 1.5`` N m s/rad, at the drives'
           outputs.  Quanser's link damping is not represented: B12 = 0 for
           link 1 and B22 = 0.0856 N m s/rad on link 2's deflection, a

@@ -61,7 +61,8 @@ __all__ = ["identify", "Identification", "DEFAULT_FREE", "DEFAULT_BOUNDS", "SCAL
 #: leaves it 7-13 % low) and every current closer than Quanser's lumped
 #: model (``benchmarks/fit_rig_readings.py --free``; the readings of
 #: `tlfm.TLFMParameters.quanser_2dsfl` also fit the breakaway friction,
-#: the links' damping and the gauges' gains and slopes).
+#: the links' damping, the gauges' gains and slopes, drive 1's inertia and
+#: the rotary inertia at link 1's tip).
 DEFAULT_FREE = ("Beq1", "Beq2", "coulomb1", "coulomb2", "EI1", "EI2")
 
 #: The forward-difference step of the Jacobian, relative to each free
