@@ -232,3 +232,28 @@ def test_the_lumped_baseline_is_python_control_s_sampled_loop():
         count = 2 * np.pi / (4096 * (100, 50)[stage])
         assert np.abs(run.simulated[f"theta[{stage}]"] - want).max() < 10 * count
         assert np.abs(want).max() > 100 * count          # the step moved it
+
+
+def test_a_field_the_runs_do_not_move_has_an_infinite_standard_error(truth):
+    """A breakaway level below the Coulomb one acts nowhere (the joint
+    breaks away at max(stiction, coulomb)), so its Jacobian column is all
+    zeros: the runs do not identify it.  Its standard error is infinite and
+    its correlations NaN, and the other field's standard error is the one
+    it has fitted alone: the two fits end within a tenth of a standard
+    error of each other (the optimiser's tolerance), where the standard
+    error, inflated for the residuals' correlation, differs by about 1e-3.
+
+    Defects: one unidentified field making every standard error infinite
+    (a singular J^T J), the others read from the wrong block."""
+    rec = _recording(truth, noise={"theta": 3e-5, "gauge": 2e-4, "i_m": 5e-3}, seed=5)
+    start = truth.replace(Beq1=3.0, stiction2=0.25 * truth.coulomb2)
+    alone = identify([(rec, _controller())], free=["Beq1"], params=start, n_modes=1,
+                     workers=1)
+    both = identify([(rec, _controller())], free=["Beq1", "stiction2"], params=start,
+                    n_modes=1, workers=1)
+    assert both.stderr["stiction2"] == math.inf
+    assert math.isfinite(both.stderr["Beq1"])
+    assert abs(both.params.Beq1 - alone.params.Beq1) < 0.1 * alone.stderr["Beq1"]
+    assert both.stderr["Beq1"] == pytest.approx(alone.stderr["Beq1"], rel=1e-2)
+    assert np.isnan(both.correlation[1]).all() and np.isnan(both.correlation[:, 1]).all()
+    assert both.correlation[0, 0] == pytest.approx(1.0)

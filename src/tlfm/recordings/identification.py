@@ -130,6 +130,27 @@ def _evaluate(job):
     return _residuals(_RUNS[index], params, options)
 
 
+def _covariance(J):
+    """:math:`(J^T J)^{-1}` over the parameters the replays move.
+
+    A parameter whose Jacobian column is all zeros (its step moved no
+    sample: a breakaway level below the Coulomb one, a joint that never
+    reached it) is not identified by the runs: its variance is infinite
+    and its covariances NaN, and the others' come from their own columns.
+    If those are still singular, every variance is infinite.
+    """
+    n = J.shape[1]
+    cov = np.full((n, n), np.nan)
+    moved = np.any(J != 0, axis=0)
+    cov[~moved, ~moved] = np.inf
+    try:
+        cov[np.ix_(moved, moved)] = np.linalg.inv(J[:, moved].T @ J[:, moved])
+    except np.linalg.LinAlgError:
+        cov[np.ix_(moved, moved)] = np.nan
+        cov[np.diag_indices(n)] = np.inf
+    return cov
+
+
 def _inflation(residual):
     """1 + 2 sum of the residual's autocorrelation while it exceeds 0.05."""
     r = residual - residual.mean()
@@ -158,9 +179,11 @@ class Identification:
     start : dict
         Their starting values.
     stderr : dict
-        Their standard errors (see the module notes).
+        Their standard errors (see the module notes); infinite for a field
+        the runs do not identify (its step moved no sample).
     correlation : ndarray, shape (n, n)
-        Their correlation matrix, in the order of ``free``.
+        Their correlation matrix, in the order of ``free`` (NaN in the row
+        and column of a field not identified).
     residuals : dict
         ``{"start": ..., "fit": ...}``: per run and channel, the RMS error
         of the replay with the starting and the fitted parameters, in the
@@ -420,10 +443,7 @@ def identify(runs, free=None, params=None, *, bounds=None, channels=FIT_CHANNELS
     m, n = result.fun.size, result.x.size
     sigma2 = float(result.fun @ result.fun) / max(m - n, 1)
     inflation = _inflation(result.fun)
-    try:
-        cov = np.linalg.inv(J.T @ J) * sigma2 * inflation
-    except np.linalg.LinAlgError:
-        cov = np.full((n, n), np.inf)
+    cov = _covariance(J) * sigma2 * inflation
     std = np.sqrt(np.abs(np.diag(cov))) * scales
     with np.errstate(invalid="ignore", divide="ignore"):
         d = np.sqrt(np.abs(np.diag(cov)))
