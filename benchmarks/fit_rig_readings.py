@@ -2,7 +2,8 @@
 
 Run:  python benchmarks/fit_rig_readings.py [--unit unit-2011 unit-2026]
       [--out src/tlfm/data/readings] [--workers 2] [--max-nfev 150]
-      [--free F1,F2,...] [--stribeck-starts 0.1,0.3,1.0] [--jacobian-step 0.01]
+      [--free F1,F2,...] [--stribeck-starts 0.1,0.3,1.0] [--inertia-starts 1]
+      [--jacobian-step 0.01]
 
 For each unit, `tlfm.identify` fits `FREE` (friction, the links' damping
 and rigidities, the gauges' gains and slopes, drive 1's inertia and the
@@ -116,6 +117,17 @@ LIGHT_TIP = 0.0175
 #: near 1 rad/s on unit 2011, a flat cost beyond 0.3 rad/s on unit 2026.
 STRIBECK_STARTS = (0.1, 0.3, 1.0)
 
+#: Where the fit starts drive 1's inertia, as multiples of the data sheet's
+#: (its rotor's, reflected, and its fixture's): one fit from each, the
+#: lowest cost kept among those that identify every field.  From twice the
+#: data sheet's (``--inertia-starts 1,2``), a harmonic drive's wave
+#: generator turning with the rotor, unit 2026's fits end at lower costs
+#: (0.0896-0.0906 against 0.0964) with drive 1's inertia near 0.14 kg m^2,
+#: but each with one joint's breakaway level below its Coulomb level, where
+#: the runs do not identify it (nor its Stribeck speed): none is kept, and
+#: unit 2011's fits from there cost more (0.1114-0.1209 against 0.1110).
+INERTIA_STARTS = (1.0,)
+
 CHANNELS = ("theta[0]", "theta[1]", "gauge[0]", "gauge[1]", "i_m[0]", "i_m[1]")
 
 
@@ -166,6 +178,55 @@ def hold_torques(rec, params):
     return np.abs(current).max(axis=1, initial=0.0) * ktg
 
 
+def fit_unit(unit, fit_part, check_part, lqr, params, free, args, label=""):
+    """The fit of one unit from ``params``: the first stage, then the second
+    from each of the Stribeck speeds' starts; the lowest cost among the
+    fits that identify every field (None if none does)."""
+    start = time.perf_counter()
+    sticking = [f for f in free if f.startswith(("stiction", "stribeck_speed"))]
+    if sticking:
+        # First without the breakaway levels, from the start; then all of
+        # FREE from there, each breakaway level starting above its fitted
+        # Coulomb level (below it, it has no effect).
+        first = tlfm.identify([(fit_part, lqr)],
+                              free=[f for f in free if f not in sticking],
+                              params=params, workers=args.workers,
+                              max_nfev=args.max_nfev,
+                              jacobian_step=args.jacobian_step)
+        params = first.params
+        held = hold_torques(fit_part, params)
+        print(f"== {unit}{label}: first stage in {time.perf_counter() - start:.0f} s; "
+              f"drives hold {held[0]:.3f}, {held[1]:.3f} N m between moves")
+        params = params.replace(**{
+            f"stiction{i}": max(float(held[i - 1]), 1.25 * getattr(params, f"coulomb{i}"))
+            for i in (1, 2)})
+    # The second stage (or the only one), from each start of the Stribeck
+    # speeds when they are free: the fit barely moves them from where it
+    # starts (its steps are too small for where the hubs stop to change),
+    # so it starts from each of STRIBECK_STARTS and keeps the lowest cost
+    # on the fitted window.
+    speeds = [f for f in free if f.startswith("stribeck_speed")]
+    fit = None
+    for speed in args.stribeck_starts if speeds else (None,):
+        trial = tlfm.identify([(fit_part, lqr)], free=free,
+                              params=params.replace(**{f: speed for f in speeds}),
+                              validation=[(check_part, lqr)], workers=args.workers,
+                              max_nfev=args.max_nfev,
+                              jacobian_step=args.jacobian_step)
+        if speeds:
+            print(f"== {unit}{label}: Stribeck speeds from {speed:g} rad/s: cost "
+                  f"{trial.optimizer.cost:.6g}")
+        unidentified = [f for f, e in trial.stderr.items() if not math.isfinite(e)]
+        if unidentified:
+            # A reading gives every fitted field its uncertainty.
+            print(f"== {unit}{label}: {', '.join(unidentified)} not identified (a "
+                  "step moved no sample): this fit is not kept")
+            continue
+        if fit is None or trial.optimizer.cost < fit.optimizer.cost:
+            fit = trial
+    return fit
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--unit", nargs="+", default=["unit-2011", "unit-2026"],
@@ -177,12 +238,25 @@ def main():
                         help="comma-separated fields to fit")
     parser.add_argument("--stribeck-starts", default=",".join(map(str, STRIBECK_STARTS)),
                         help="comma-separated starts of the Stribeck speeds [rad/s]")
+    parser.add_argument("--inertia-starts", default=",".join(map(str, INERTIA_STARTS)),
+                        help="comma-separated starts of drive 1's inertia, as "
+                             "multiples of the data sheet's")
     parser.add_argument("--jacobian-step", type=float, default=JACOBIAN_STEP,
                         help="the fit's forward-difference step, relative to each "
                              "parameter's scale (tlfm.identify's jacobian_step)")
     args = parser.parse_args()
     if not os.path.isdir(args.out):
         parser.error(f"--out: no such directory {args.out!r}")
+    for option in ("stribeck_starts", "inertia_starts"):
+        text = getattr(args, option)
+        try:
+            values = [float(v) for v in text.split(",")]
+        except ValueError:
+            values = []
+        if not values or not all(math.isfinite(v) and v > 0 for v in values):
+            parser.error(f"--{option.replace('_', '-')}: positive numbers separated "
+                         f"by commas, got {text!r}")
+        setattr(args, option, values)
     lqr = tlfm.quanser_lqr_controller()
     for unit in args.unit:
         fitted_on, validated_on, fit_part, check_part = split(unit)
@@ -197,42 +271,21 @@ def main():
                                    if f"gauge_slope{i}" in free})
         print(f"== {unit}: the gauges read {slopes[0]:.2e}, {slopes[1]:.2e} rad per rad "
               "of their joint in the holds")
-        sticking = [f for f in free if f.startswith(("stiction", "stribeck_speed"))]
-        if sticking:
-            # First without the breakaway levels, from the data sheet; then
-            # all of FREE from there, each breakaway level starting above
-            # its fitted Coulomb level (below it, it has no effect).
-            first = tlfm.identify([(fit_part, lqr)],
-                                  free=[f for f in free if f not in sticking],
-                                  params=params, workers=args.workers,
-                                  max_nfev=args.max_nfev,
-                                  jacobian_step=args.jacobian_step)
-            params = first.params
-            held = hold_torques(fit_part, params)
-            print(f"== {unit}: first stage in {time.perf_counter() - start:.0f} s; "
-                  f"drives hold {held[0]:.3f}, {held[1]:.3f} N m between moves")
-            params = params.replace(**{
-                f"stiction{i}": max(float(held[i - 1]), 1.25 * getattr(params, f"coulomb{i}"))
-                for i in (1, 2)})
-        # The second stage (or the only one), from each start of the
-        # Stribeck speeds when they are free: the fit barely moves them from
-        # where it starts (its steps are too small for where the hubs stop
-        # to change), so it starts from each of STRIBECK_STARTS and keeps
-        # the lowest cost on the fitted window.
-        speeds = [f for f in free if f.startswith("stribeck_speed")]
+        # Drive 1's inertia from each of INERTIA_STARTS times the data
+        # sheet's, the lowest cost kept.
+        factors = args.inertia_starts if "Jh1" in free else [1.0]
         fit = None
-        starts = [float(v) for v in args.stribeck_starts.split(",")]
-        for speed in starts if speeds else (None,):
-            trial = tlfm.identify([(fit_part, lqr)], free=free,
-                                  params=params.replace(**{f: speed for f in speeds}),
-                                  validation=[(check_part, lqr)], workers=args.workers,
-                                  max_nfev=args.max_nfev,
-                                  jacobian_step=args.jacobian_step)
-            if speeds:
-                print(f"== {unit}: Stribeck speeds from {speed:g} rad/s: cost "
-                      f"{trial.optimizer.cost:.6g}")
-            if fit is None or trial.optimizer.cost < fit.optimizer.cost:
+        for factor in factors:
+            trial = fit_unit(unit, fit_part, check_part, lqr,
+                             params.replace(Jh1=factor * params.Jh1), free, args,
+                             label=f" (Jh1 from {factor:g} x the data sheet's)"
+                             if len(factors) > 1 else "")
+            if trial is not None and (fit is None
+                                      or trial.optimizer.cost < fit.optimizer.cost):
                 fit = trial
+        if fit is None:
+            raise SystemExit(f"{unit}: no fit identified every field of --free; "
+                             "nothing written")
         seconds = time.perf_counter() - start
         print(f"== {unit}: fit {fit_part.time[0]:.1f}-{fit_part.time[-1]:.1f} s, "
               f"validation {check_part.time[0]:.1f}-{check_part.time[-1]:.1f} s, "
