@@ -50,6 +50,11 @@ AGREEMENT = 1e-3
 #: loops' 35 Hz oscillation and the model's fourth mode (62 Hz).
 SPECTRUM_TOP = 20.0
 
+#: The share of the rig's gauge-1 variance in link 2's ringing band below
+#: which a reading's link 1 is said to carry link 2's mode more weakly than
+#: the rig's (a bullet of what remains unexplained).
+COUPLING_SHARE = 0.5
+
 #: The gauges, as the spectra figure orders them.
 GAUGES = ("gauge[0]", "gauge[1]")
 
@@ -423,11 +428,13 @@ def _spectra_text(data, found):
         + "; ".join(shares) + ": how much of link 2's mode link 1 carries.  The "
         "fitted reading's third mode with the hubs clamped (`tlfm.modal_analysis`) "
         "lies " + "; ".join(thirds) + ".\n"))
-    low = [u for u, f in found.items() if _link2_share(f["spectra"], "model") < 0.5]
+    low = [u for u, f in found.items()
+           if _link2_share(f["spectra"], "model") < COUPLING_SHARE]
     if not low:
         return None
     return (f"**Link 2's mode in link 1.**  On {_and(low)} the fitted reading's gauge 1 "
-            "carries less than half the rig's variance in link 2's ringing band (see "
+            f"carries less than {short(COUPLING_SHARE)} of the rig's variance in link "
+            "2's ringing band (see "
             "where the gauges ring, above): the model couples the two stages at link "
             "1's tip more weakly than the rig.")
 
