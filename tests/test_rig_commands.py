@@ -16,7 +16,7 @@ import pytest
 
 import tlfm
 from tlfm.cli import main
-from tlfm.readings import READINGS, quanser_reading
+from tlfm.readings import READINGS, READINGS_FOLDER, quanser_reading, write_reading
 
 
 def test_replay_writes_the_replay_as_one_set(tmp_path, capsys):
@@ -102,6 +102,26 @@ def test_each_reading_replays_as_its_file_says(reading):
                if getattr(params, f) != getattr(sheet_params, f)}
     assert changed <= set(document["stderr"])
     assert all(v > 0 for v in document["stderr"].values())
+
+
+@pytest.mark.parametrize("reading", READINGS[1:])
+def test_a_reading_written_again_is_its_file(reading, tmp_path):
+    # The bundled file, read and written back, is the same document (read
+    # as JSON from the file itself, not through the reader).
+    bundled = json.loads((READINGS_FOLDER / f"quanser-2dsfl-{reading}.json").read_text())
+    parts = {k: v for k, v in bundled.items()
+             if k not in ("format", "parameters", "made_by")}
+    path = tmp_path / "reading.json"
+    write_reading(path, tlfm.TLFMParameters.quanser_2dsfl(reading=reading),
+                  made_by=bundled["made_by"], **parts)
+    assert json.loads(path.read_text()) == bundled
+    # A part missing or unknown is refused, naming it, and nothing written.
+    for bad in ({k: v for k, v in parts.items() if k != "stderr"},
+                {**parts, "comment": "no such part"}):
+        with pytest.raises(ValueError, match="stderr|comment"):
+            write_reading(tmp_path / "bad.json", tlfm.TLFMParameters(),
+                          made_by="a test", **bad)
+    assert not (tmp_path / "bad.json").exists()
 
 
 def test_a_reading_is_refused_with_another_stiffness():
