@@ -35,8 +35,8 @@ import time
 import numpy as np
 
 import tlfm
-from tlfm._files import write_json
 from tlfm.recordings.identification import JACOBIAN_STEP
+from tlfm.readings import write_reading
 from tlfm.recordings.replays import RINGING_CUTOFF
 
 #: The fitted fields: the joints' viscous, Coulomb and breakaway friction
@@ -54,7 +54,7 @@ from tlfm.recordings.replays import RINGING_CUTOFF
 #: into link 1 as the rig's does, and drive 1's inertia takes up what the
 #: drives' currents need.  With the tip body, link 2's rigidity is freed
 #: too: with the data sheet's tip it fitted a link whose mode rang 20-23 %
-#: low; with a light tip, both units' fits give 0.29-0.35 N m^2 (the data
+#: low; with a light tip, both units' fits give 0.31-0.35 N m^2 (the data
 #: sheet's 0.46) with link 2 ringing within 3 % of the rig's.  Link 1's
 #: rigidity carries its ringing frequency (a fit of drive 1's inertia
 #: instead, with the data sheet's EI1, left link 1 ringing 7-13 % low in
@@ -67,10 +67,12 @@ from tlfm.recordings.replays import RINGING_CUTOFF
 #:
 #: The earlier set (without EI2, Jh1, Jt1, from the data sheet's tip)
 #: ended at a cost of 0.296 (unit 2011) and 0.1366 (unit 2026) against this
-#: set's 0.111 and 0.0964; its validation ratios (fitted / lumped for hub 1,
-#: hub 2, gauge 1, gauge 2, current 1, current 2) were 0.75 0.40 0.56 0.56
-#: 0.51 0.23 and 0.28 0.17 0.40 0.33 0.37 0.11, this set's 0.46 0.40 0.28
-#: 0.42 0.43 0.28 and 0.28 0.15 0.26 0.24 0.38 0.10.  Tried beside this set
+#: set's 0.111 and 0.0964 (from the data sheet's drive-1 inertia; 0.0893
+#: on unit 2026 from twice it, see INERTIA_STARTS); its validation ratios
+#: (fitted / lumped for hub 1, hub 2, gauge 1, gauge 2, current 1, current
+#: 2) were 0.75 0.40 0.56 0.56 0.51 0.23 and 0.28 0.17 0.40 0.33 0.37 0.11,
+#: this set's 0.46 0.40 0.28 0.42 0.43 0.28 and 0.28 0.15 0.26 0.24 0.38
+#: 0.10 (0.33 0.15 0.24 0.22 0.34 0.10 from twice it).  Tried beside this set
 #: or the earlier one (``--free`` with the fields named):
 #:
 #: * the tip body alone, ``Jt1`` with the earlier set: it stays where it
@@ -106,7 +108,7 @@ FREE = ("Beq1", "Beq2", "coulomb1", "coulomb2", "stiction1", "stiction2",
 #: the data sheet's 25 cm).  From the data sheet's the fit stays where it
 #: starts: the cost falls with a lighter tip along a valley, with link 1's
 #: rigidity, that its steps do not follow (see FREE).  Both units' fits end
-#: lighter still (0.0014 and 0.017 kg m^2).
+#: lighter still (0.0014 and 0.012 kg m^2).
 LIGHT_TIP = 0.0175
 
 #: Where the fit's second stage starts the joints' Stribeck speeds [rad/s]:
@@ -119,14 +121,17 @@ STRIBECK_STARTS = (0.1, 0.3, 1.0)
 
 #: Where the fit starts drive 1's inertia, as multiples of the data sheet's
 #: (its rotor's, reflected, and its fixture's): one fit from each, the
-#: lowest cost kept among those that identify every field.  From twice the
-#: data sheet's (``--inertia-starts 1,2``), a harmonic drive's wave
-#: generator turning with the rotor, unit 2026's fits end at lower costs
-#: (0.0896-0.0906 against 0.0964) with drive 1's inertia near 0.14 kg m^2,
-#: but each with one joint's breakaway level below its Coulomb level, where
-#: the runs do not identify it (nor its Stribeck speed): none is kept, and
-#: unit 2011's fits from there cost more (0.1114-0.1209 against 0.1110).
-INERTIA_STARTS = (1.0,)
+#: lowest cost kept among those that identify every field they free.  From
+#: twice the data sheet's, a harmonic drive's wave generator turning with
+#: the rotor, unit 2026's fits end at lower costs (0.0896-0.0906 against
+#: 0.0964 from the data sheet's), each with one joint's breakaway level
+#: below its Coulomb level, which `without_breakaway` drops: fitted on
+#: without it, the kept fit costs 0.0893, with drive 1's inertia at twice
+#: the data sheet's and link 1 ringing within 1 % of the rig's (from the
+#: data sheet's: 4.0 % low).  Unit 2011's fits from twice it cost more
+#: (0.1112-0.1114 against 0.1110), and its reading stays the one from the
+#: data sheet's.
+INERTIA_STARTS = (1.0, 2.0)
 
 CHANNELS = ("theta[0]", "theta[1]", "gauge[0]", "gauge[1]", "i_m[0]", "i_m[1]")
 
@@ -178,6 +183,24 @@ def hold_torques(rec, params):
     return np.abs(current).max(axis=1, initial=0.0) * ktg
 
 
+def without_breakaway(params, unidentified):
+    """The breakaway fields to drop from a fit that did not identify them.
+
+    A joint whose breakaway level ended at or below its Coulomb level breaks
+    away at the Coulomb level (max(stiction, coulomb)): its breakaway level
+    and Stribeck speed move no sample, and setting both to the data sheet's
+    0 leaves the model as it is.  Returns those fields of such joints when
+    they are all that ``unidentified`` holds (else none: the fit is not
+    kept).
+    """
+    flat = [i for i in (1, 2) if getattr(params, f"stiction{i}")
+            <= getattr(params, f"coulomb{i}")]
+    fields = [f"{name}{i}" for i in flat for name in ("stiction", "stribeck_speed")]
+    if not unidentified or not set(unidentified) <= set(fields):
+        return []
+    return fields
+
+
 def fit_unit(unit, fit_part, check_part, lqr, params, free, args, label=""):
     """The fit of one unit from ``params``: the first stage, then the second
     from each of the Stribeck speeds' starts; the lowest cost among the
@@ -217,6 +240,23 @@ def fit_unit(unit, fit_part, check_part, lqr, params, free, args, label=""):
             print(f"== {unit}{label}: Stribeck speeds from {speed:g} rad/s: cost "
                   f"{trial.optimizer.cost:.6g}")
         unidentified = [f for f, e in trial.stderr.items() if not math.isfinite(e)]
+        dropped = without_breakaway(trial.params, unidentified)
+        if dropped:
+            # The same model without those joints' breakaway (the data
+            # sheet's), fitted on from there over the other fields: their
+            # standard errors, and a validation of the model kept.
+            kept = trial.params.replace(**{f: 0.0 for f in dropped})
+            print(f"== {unit}{label}: {', '.join(dropped)} not identified, the "
+                  "breakaway level at or below the Coulomb level: without them "
+                  f"(cost {trial.optimizer.cost:.6g})")
+            trial = tlfm.identify([(fit_part, lqr)],
+                                  free=[f for f in free if f not in dropped],
+                                  params=kept, validation=[(check_part, lqr)],
+                                  workers=args.workers, max_nfev=args.max_nfev,
+                                  jacobian_step=args.jacobian_step)
+            print(f"== {unit}{label}: fitted on without them: cost "
+                  f"{trial.optimizer.cost:.6g}")
+            unidentified = [f for f, e in trial.stderr.items() if not math.isfinite(e)]
         if unidentified:
             # A reading gives every fitted field its uncertainty.
             print(f"== {unit}{label}: {', '.join(unidentified)} not identified (a "
@@ -238,15 +278,21 @@ def main():
                         help="comma-separated fields to fit")
     parser.add_argument("--stribeck-starts", default=",".join(map(str, STRIBECK_STARTS)),
                         help="comma-separated starts of the Stribeck speeds [rad/s]")
-    parser.add_argument("--inertia-starts", default=",".join(map(str, INERTIA_STARTS)),
+    parser.add_argument("--inertia-starts", default=None,
                         help="comma-separated starts of drive 1's inertia, as "
-                             "multiples of the data sheet's")
+                             "multiples of the data sheet's (with Jh1 free; default "
+                             + ",".join(map(str, INERTIA_STARTS)) + ")")
     parser.add_argument("--jacobian-step", type=float, default=JACOBIAN_STEP,
                         help="the fit's forward-difference step, relative to each "
                              "parameter's scale (tlfm.identify's jacobian_step)")
     args = parser.parse_args()
     if not os.path.isdir(args.out):
         parser.error(f"--out: no such directory {args.out!r}")
+    if args.inertia_starts is not None and "Jh1" not in args.free.split(","):
+        parser.error(f"--inertia-starts {args.inertia_starts!r}: drive 1's inertia "
+                     "starts only where it is fitted (Jh1 in --free)")
+    if args.inertia_starts is None:
+        args.inertia_starts = ",".join(map(str, INERTIA_STARTS))
     for option in ("stribeck_starts", "inertia_starts"):
         text = getattr(args, option)
         try:
@@ -314,17 +360,11 @@ def main():
                 s, m = fitted.currents[c][key]
                 print(f"{c} {what}: fitted {s:.3f} A, measured {m:.3f} A "
                       f"({100 * (s - m) / m:+.1f} %)")
-        document = {
-            "format": "tlfm-parameters 1",
-            "parameters": fit.params.as_dict(),
-            "stderr": fit.stderr,
-            "fitted_on": fitted_on,
-            "validated_on": validated_on,
-            "validation_rms": {c: fitted.errors[c]["rms"] for c in CHANNELS},
-            "lumped_rms": {c: lumped.errors[c]["rms"] for c in CHANNELS},
-            "made_by": "benchmarks/fit_rig_readings.py",
-        }
-        write_json(os.path.join(args.out, f"quanser-2dsfl-{unit}.json"), document)
+        write_reading(os.path.join(args.out, f"quanser-2dsfl-{unit}.json"), fit.params,
+                      made_by="benchmarks/fit_rig_readings.py", stderr=fit.stderr,
+                      fitted_on=fitted_on, validated_on=validated_on,
+                      validation_rms={c: fitted.errors[c]["rms"] for c in CHANNELS},
+                      lumped_rms={c: lumped.errors[c]["rms"] for c in CHANNELS})
         print()
 
 
