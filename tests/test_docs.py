@@ -566,3 +566,27 @@ def test_the_built_site_has_no_unlinked_references():
         pytest.skip("no built site in docs/_build/html")
     found = unlinked_references(site, load_targets(inventory_files(site)))
     assert not found, "\n".join(map(str, found[:20]))
+
+
+def test_the_rig_model_page_tells_a_gear_ripple_from_a_free_oscillation():
+    # The page's reading of the drives' 35 Hz line: a current locked to
+    # twice the motor's angle (a ripple of the gears) is all explained by
+    # the harmonics; a line of its own near 35 Hz, beside the same motion,
+    # is below the share the page calls locked.
+    from rig_model_page import LINE_BAND, LOCK_SHARE, _locked_share
+
+    from tlfm.recordings import Recording
+
+    t = np.arange(0.0, 2.0, 0.002)
+    spans = [(0.3, 1.8)]
+    accel = 0.4 / (spans[0][1] - spans[0][0])
+    theta = (1.0 - accel * spans[0][0]) * t + accel * t ** 2 / 2   # 1.0-1.4 rad/s
+    kg = tlfm.TLFMParameters.quanser_2dsfl().Kg1
+    # twice a motor's turn sweeps 32-45 Hz over the span, inside the band read
+    assert LINE_BAND[0] < 2 * kg * 1.0 / (2 * np.pi) < 2 * kg * 1.4 / (2 * np.pi) < LINE_BAND[1]
+    ripple = 0.02 * np.sin(2 * kg * theta + 0.3)
+    rec = Recording(t, {"theta[0]": theta, "i_m[0]": ripple})
+    assert _locked_share(rec, 0, spans) > 0.99
+    for f in (31.0, 35.0, 40.0):
+        rec = Recording(t, {"theta[0]": theta, "i_m[0]": 0.02 * np.sin(2 * np.pi * f * t)})
+        assert _locked_share(rec, 0, spans) < LOCK_SHARE, f

@@ -18,6 +18,7 @@ and one more for each gauge whose fitted gain a missed ringing is read with.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -57,6 +58,26 @@ COUPLING_SHARE = 0.5
 
 #: The gauges, as the spectra figure orders them.
 GAUGES = ("gauge[0]", "gauge[1]")
+
+#: The band [Hz] in which the drives' currents are read for the loops'
+#: oscillation (the rigs' line near 35 Hz), at this resolution [Hz] (a
+#: stage-2 move lasts about 0.5 s: four segments of 1/8 s, half overlapping).
+LINE_BAND = (25.0, 50.0)
+LINE_RESOLUTION = 8.0
+
+#: The harmonics of a motor's turn that a ripple of its gears would be
+#: locked to (a harmonic drive's wave generator flexes its spline twice a
+#: turn), and the share of the line above which it is said to be locked.
+LOCK_HARMONICS = (1, 2, 3, 4)
+LOCK_SHARE = 0.1
+
+#: A closed-loop mode damped less than this is said to be lightly damped.
+LIGHT_DAMPING = 0.1
+
+#: A drive's current is said to ring in `LINE_BAND` beyond the model's
+#: when the rig's RMS there, during the stage's moves, exceeds the fitted
+#: model's by more than this factor.
+LINE_EXCESS = 2.0
 
 _LABEL = {"theta[0]": "hub 1", "theta[1]": "hub 2", "gauge[0]": "gauge 1",
           "gauge[1]": "gauge 2", "i_m[0]": "current 1", "i_m[1]": "current 2"}
@@ -108,7 +129,9 @@ def ringing(metrics, channel):
     return metrics.ringing(channel, RINGING_MODE[channel])
 
 
+@functools.cache
 def _run(call):
+    # A recording's arrays are read-only: one load serves every section.
     import tlfm
     name = call.removesuffix("()")
     if not name.isidentifier():
@@ -302,6 +325,86 @@ def _holds(run, stage):
     return out
 
 
+def _current_line(run):
+    """Each drive's current in `LINE_BAND`, during its own stage's moves and
+    in the holds: ``{channel: {"moves": (rig, model), "holds": (rig, model),
+    "frequency": rig's}}``, each the RMS [A] over the spans (the mean of
+    their variances in the band, `tlfm.recordings.spectrum`), the frequency
+    the median of the rig's peaks [Hz]."""
+    from tlfm.recordings import SETTLE_AFTER, spectrum
+
+    moves = run.measured.moves()
+    ends = [m.start for m in moves[1:]] + [float(run.measured.time[-1])]
+    holds = [(m.stop + SETTLE_AFTER, end) for m, end in zip(moves, ends)
+             if end - m.stop - SETTLE_AFTER >= 2 / LINE_RESOLUTION]
+
+    def rms(rec, c, spans):
+        return math.sqrt(np.mean([spectrum(rec.window(a, b), c, resolution=LINE_RESOLUTION)
+                                  .power(LINE_BAND) for a, b in spans]))
+    out = {}
+    for c in ("i_m[0]", "i_m[1]"):
+        own = [(m.start, m.stop) for m in moves if m.stage == int(c[-2])]
+        out[c] = {side: tuple(rms(rec, c, spans) for rec in (run.measured, run.simulated))
+                  for side, spans in (("moves", own), ("holds", holds))}
+        out[c]["frequency"] = float(np.median([
+            spectrum(run.measured.window(a, b), c, resolution=LINE_RESOLUTION)
+            .peak(LINE_BAND) for a, b in own]))
+        out[c]["locked"] = _locked_share(run.measured, int(c[-2]), own)
+    return out
+
+
+def _locked_share(rec, drive, spans):
+    """The largest share of the rig's current in `LINE_BAND` during the
+    spans that a harmonic of its motor's turn explains (a least-squares fit
+    of sin and cos of n K_g theta, n in `LOCK_HARMONICS`): a ripple of the
+    gears, locked to the motor's angle, would show as a large share."""
+    from scipy.signal import butter, sosfiltfilt
+
+    from tlfm.parameters import TLFMParameters
+
+    gear = getattr(TLFMParameters.quanser_2dsfl(), f"Kg{drive + 1}")
+    nyquist = 0.5 / rec.dt
+    band = butter(4, [f / nyquist for f in LINE_BAND], "bandpass", output="sos")
+    line = sosfiltfilt(band, rec[f"i_m[{drive}]"])
+    inside = np.zeros(rec.time.size, dtype=bool)
+    for a, b in spans:
+        inside |= (rec.time >= a) & (rec.time <= b)
+    y, angle = line[inside], rec[f"theta[{drive}]"][inside]
+    shares = []
+    for n in LOCK_HARMONICS:
+        basis = np.column_stack([np.sin(n * gear * angle), np.cos(n * gear * angle)])
+        fit, *_ = np.linalg.lstsq(basis, y, rcond=None)
+        shares.append(1.0 - float(np.sum((y - basis @ fit) ** 2) / np.sum(y * y)))
+    return max(shares)
+
+
+@functools.cache
+def _loop_modes():
+    """The least damped mode in `LINE_BAND` of each stage of Quanser's lumped
+    model closed by Quanser's full-state LQR (linear: no counts, no limits):
+    ``[(frequency [Hz], damping ratio), ...]`` per stage, or None for a
+    stage without one."""
+    import control as ct
+
+    import tlfm
+    from tlfm.drives import quanser_lumped_stage
+
+    out = []
+    for i in (0, 1):
+        law = tlfm.quanser_lqr_controller(stages=(i,))
+        stage = ct.c2d(quanser_lumped_stage(i + 1), law.dt, "zoh")
+        # what the rig reads of the stage: its hub and its link's deflection
+        read = ct.ss(stage.A, stage.B, np.eye(4)[:2], np.zeros((2, 1)), law.dt,
+                     inputs=[f"i_cmd[{i}]"], outputs=[f"theta[{i}]", f"gauge[{i}]"])
+        loop = ct.interconnect([read, law], inputs=[f"theta_ref[{i}]"],
+                               outputs=[f"theta[{i}]"], check_unused=False)
+        s = np.log(np.linalg.eigvals(np.asarray(loop.A)).astype(complex)) / law.dt
+        f, zeta = np.abs(s) / (2 * np.pi), -s.real / np.abs(s)
+        inside = (s.imag > 0) & (f >= LINE_BAND[0]) & (f <= LINE_BAND[1])
+        out.append(min(zip(zeta[inside], f[inside]))[::-1] if inside.any() else None)
+    return out
+
+
 def _unit_section(data, unit, lqr, sheet):
     import tlfm
     from tlfm.readings import quanser_reading
@@ -329,6 +432,7 @@ def _unit_section(data, unit, lqr, sheet):
     found["holds"] = [_holds(runs[f"reading {unit}"], stage) for stage in (0, 1)]
     found["peak_times"] = {c: _peak_time(runs[f"reading {unit}"], c)
                            for c in ("i_m[0]", "i_m[1]")}
+    found["line"] = _current_line(runs[f"reading {unit}"])
     found["free"] = tuple(reading["stderr"])
     found["params"] = params
     found["replay"] = lambda p: tlfm.replay(part, lqr, p).metrics
@@ -404,6 +508,7 @@ def _spectra_text(data, found):
     checks, and the bullet of what remains unexplained (None if the
     readings' link 1 carries link 2's mode as the rig's does)."""
     peaks, shares, thirds = [], [], []
+    model_share = {u: _link2_share(f["spectra"], "model") for u, f in found.items()}
     for unit, f in found.items():
         sp = f["spectra"]
         band = sp["band"]
@@ -413,7 +518,7 @@ def _spectra_text(data, found):
                      f"Hz (the fitted reading's: {num(mod1, 3)} and {num(mod2, 3)} Hz)")
         lo, hi = sp["link2"]
         shares.append(f"on {unit} ({num(lo, 3)}–{num(hi, 3)} Hz) "
-                      f"{num(_link2_share(sp, 'model'), 2)} of the rig's on the fitted "
+                      f"{num(model_share[unit], 2)} of the rig's on the fitted "
                       f"reading and {num(_link2_share(sp, 'sheet'), 2)} on the data sheet")
         third = sp["third"]
         ratio = sp["model"]["gauge[0]"].at(third) / sp["rig"]["gauge[0]"].at(third)
@@ -428,8 +533,7 @@ def _spectra_text(data, found):
         + "; ".join(shares) + ": how much of link 2's mode link 1 carries.  The "
         "fitted reading's third mode with the hubs clamped (`tlfm.modal_analysis`) "
         "lies " + "; ".join(thirds) + ".\n"))
-    low = [u for u, f in found.items()
-           if _link2_share(f["spectra"], "model") < COUPLING_SHARE]
+    low = [u for u, share in model_share.items() if share < COUPLING_SHARE]
     if not low:
         return None
     return (f"**Link 2's mode in link 1.**  On {_and(low)} the fitted reading's gauge 1 "
@@ -543,11 +647,17 @@ def _hub_holds(found, stage):
         curved = [u for u in sticking if getattr(found[u]["params"],
                                                  f"stribeck_speed{hub}") > 0]
         levels = []
-        for u in sticking:
-            q = found[u]["params"]
+        for u, f in found.items():
+            q = f["params"]
+            coulomb = f"{num(getattr(q, f'coulomb{hub}'), 2)} N m Coulomb"
+            if u not in sticking:
+                # Its fit left the breakaway at the Coulomb level, and so
+                # dropped it (benchmarks/fit_rig_readings.py).
+                levels.append(f"{coulomb} and no breakaway above it on {u}")
+                continue
             speed = getattr(q, f"stribeck_speed{hub}")
             levels.append(f"{num(getattr(q, f'stiction{hub}'), 2)} N m breakaway "
-                          f"against {num(getattr(q, f'coulomb{hub}'), 2)} N m Coulomb"
+                          f"against {coulomb}"
                           + (f", the one falling to the other over "
                              f"{num(speed, 2)} rad/s" if speed > 0 else "")
                           + f" on {u}")
@@ -670,6 +780,19 @@ def _gauge_gain_finding(found, units, c):
             "drives it.")
 
 
+def _lock_sentence(off, c):
+    """Whether the rig's line is locked to the motor's angle (a sentence)."""
+    shares = {u: f["line"][c]["locked"] for u, f in off.items()}
+    free = [u for u, share in shares.items() if share < LOCK_SHARE]
+    if not free:
+        return ""
+    return (f"  On {_and(free)} its phase is not locked to the motor's angle: sines "
+            f"of {_and(map(str, LOCK_HARMONICS))} times that angle explain at most "
+            + _and(f"{pct(shares[u], 2)} of it on {u}" for u in free)
+            + ", so it is not a ripple of the gears that a model could replay in "
+            "phase, and neither is the part of the peak it makes.")
+
+
 def _peak_bullet(found, c):
     off = {u: f for u, f in found.items() for s, m in [f["peaks"][c]]
            if abs(s - m) > PEAK_TARGET * m}
@@ -696,8 +819,43 @@ def _peak_bullet(found, c):
                             f"({_signed_pct((s - m) / m)})" for u, (s, m) in low.items())
                 + (f": what the model misses of the peak is in what the current does "
                    f"faster than {short(RINGING_CUTOFF)} Hz" if inside else "") + ".")
+    lines = []
+    for u, f in off.items():
+        line = f["line"][c]
+        (rig, model), (rig_hold, _) = line["moves"], line["holds"]
+        lines.append(f"on {u} {num(rig * 1e3, 2)} mA RMS near {num(line['frequency'], 2)} Hz "
+                     f"(the fitted model's {num(model * 1e3, 2)} mA; "
+                     f"{num(rig_hold * 1e3, 2)} mA in the holds)")
+    faster = [u for u, f in off.items()
+              if f["line"][c]["moves"][0] > LINE_EXCESS * f["line"][c]["moves"][1]]
+    from tlfm.estimation.measurement import quanser_encoder_counts
+    from tlfm.parameters import TLFMParameters
+    counts = quanser_encoder_counts(TLFMParameters.quanser_2dsfl())
+    mode = _loop_modes()[drive - 1]
+    oscillation = (f"  Between {short(LINE_BAND[0])} and {short(LINE_BAND[1])} Hz, "
+                   f"drive {drive}'s current during stage {drive}'s moves carries "
+                   + "; ".join(lines) + "."
+                   + (f"  On {_and(faster)} the rig's loop rings there while the "
+                      f"stage moves, more than {short(LINE_EXCESS)} times the model's.  "
+                      "What the moves excite there and the model lacks, these runs do "
+                      "not tell: " + (
+                          f"Quanser's lumped model of stage {drive}, closed by the same "
+                          f"controller, has a mode at {num(mode[0], 3)} Hz damped "
+                          f"{pct(mode[1], 2)}, which a roughness of the gears' friction "
+                          "would excite, "
+                          if mode is not None and mode[1] < LIGHT_DAMPING else
+                          "the loop has no lightly damped mode of its own there "
+                          f"on Quanser's lumped model of stage {drive}"
+                          + (f" (its mode there is damped {pct(mode[1], 2)})"
+                             if mode is not None else "") + ", ")
+                      + "and a compliance of the gears would sit inside the loop (the "
+                      f"encoders count the motors' turns, {_and(f'{n:,}' for n in counts)} "
+                      "per joint revolution)."
+                      if faster else "")
+                   + _lock_sentence(off, c))
     return (f"**Drive {drive}'s peak current.**  The fitted model's peak is "
             + "; ".join(said) + f" (the target is {pct(PEAK_TARGET, 1)})." + filtered
+            + oscillation
             + "  Quanser's "
             f"controller commands drive {drive} from hub {drive}'s error, gauge "
             f"{drive}'s filtered reading and their rates, so its peak carries the "
