@@ -328,6 +328,15 @@ def test_quanser_lumped_stage_is_its_two_inertia_model():
     assert np.sqrt(-sys.A[3, 1] - sys.A[2, 1]) / (2 * np.pi) == pytest.approx(1.81, abs=5e-3)
     # The strips' stiffness by default: Ks1 = E w t^3 / (4 L) = 40.0.
     assert quanser_lumped_stage(1).A[2, 1] * J1 == pytest.approx(40.0, abs=0.05)
+    # Another drive inertia: the same equations with it.
+    heavy = quanser_lumped_stage(1, Ks=Ks, J1=2 * J1)
+    M[0, 0] = 2 * J1
+    np.testing.assert_allclose(heavy.A[2:], np.block([-np.linalg.solve(M, Kq),
+                                                      -np.linalg.solve(M, Cq)]),
+                               rtol=1e-13, atol=1e-12)
+    np.testing.assert_allclose(heavy.B[2:, 0], np.linalg.solve(M, [k, 0.0]), rtol=1e-13)
+    with pytest.raises(ValueError, match="J1"):
+        quanser_lumped_stage(1, J1=0.0)
 
 
 def test_bad_arguments_raise(rig):

@@ -379,11 +379,11 @@ def _locked_share(rec, drive, spans):
 
 
 @functools.cache
-def _loop_modes():
+def _loop_modes(J1=(None, None)):
     """The least damped mode in `LINE_BAND` of each stage of Quanser's lumped
-    model closed by Quanser's full-state LQR (linear: no counts, no limits):
-    ``[(frequency [Hz], damping ratio), ...]`` per stage, or None for a
-    stage without one."""
+    model closed by Quanser's full-state LQR (linear: no counts, no limits),
+    with the drives' inertias ``J1`` (Quanser's where None): ``[(frequency
+    [Hz], damping ratio), ...]`` per stage, or None for a stage without one."""
     import control as ct
 
     import tlfm
@@ -392,7 +392,7 @@ def _loop_modes():
     out = []
     for i in (0, 1):
         law = tlfm.quanser_lqr_controller(stages=(i,))
-        stage = ct.c2d(quanser_lumped_stage(i + 1), law.dt, "zoh")
+        stage = ct.c2d(quanser_lumped_stage(i + 1, J1=J1[i]), law.dt, "zoh")
         # what the rig reads of the stage: its hub and its link's deflection
         read = ct.ss(stage.A, stage.B, np.eye(4)[:2], np.zeros((2, 1)), law.dt,
                      inputs=[f"i_cmd[{i}]"], outputs=[f"theta[{i}]", f"gauge[{i}]"])
@@ -780,6 +780,28 @@ def _gauge_gain_finding(found, units, c):
             "drives it.")
 
 
+def _heavier_drive(off, c):
+    """Where the lumped loop's mode goes with each reading's drive-1 inertia
+    (a clause; empty for drive 2, whose inertia the readings keep)."""
+    if c != "i_m[0]":
+        return ""
+    from tlfm.parameters import TLFMParameters
+
+    sheet = TLFMParameters.quanser_2dsfl().Jh1
+    said = []
+    for u, f in off.items():
+        J = f["params"].Jh1
+        mode = _loop_modes((J, None))[0]
+        line = f["line"][c]["frequency"]
+        where = ("none in the band" if mode is None else
+                 f"{num(mode[0], 3)} Hz damped {pct(mode[1], 2)}"
+                 + (", within a bin of the rig's line" if abs(mode[0] - line)
+                    <= LINE_RESOLUTION else ""))
+        said.append(f"with {u}'s fitted drive-1 inertia, {num(J / sheet, 2)} times the "
+                    f"data sheet's: {where}")
+    return " (" + "; ".join(said) + ")"
+
+
 def _lock_sentence(off, c):
     """Whether the rig's line is locked to the motor's angle (a sentence)."""
     shares = {u: f["line"][c]["locked"] for u, f in off.items()}
@@ -842,7 +864,7 @@ def _peak_bullet(found, c):
                           f"Quanser's lumped model of stage {drive}, closed by the same "
                           f"controller, has a mode at {num(mode[0], 3)} Hz damped "
                           f"{pct(mode[1], 2)}, which a roughness of the gears' friction "
-                          "would excite, "
+                          "would excite" + _heavier_drive(off, c) + ", "
                           if mode is not None and mode[1] < LIGHT_DAMPING else
                           "the loop has no lightly damped mode of its own there "
                           f"on Quanser's lumped model of stage {drive}"

@@ -14,24 +14,25 @@ from ..parameters import QUANSER_2DSFL
 __all__ = ["quanser_lumped_stage", "LumpedModes", "quanser_lumped_modes"]
 
 
-def _lumped_constants(stage, Ks):
+def _lumped_constants(stage, Ks, J1=None):
     """J1, J2, B1, B2, Ks and Ktg of a stage of Quanser's lumped model."""
     check_choice("stage", stage, (1, 2))
     q = QUANSER_2DSFL
     s = str(stage)
     if stage == 1:
-        J1 = q["Kg1"] ** 2 * q["Jm1"] + q["J1fix"]
+        drive = q["Kg1"] ** 2 * q["Jm1"] + q["J1fix"]
         J2, B1, B2 = q["J12"], q["B11"], q["B12"]
     else:
-        J1 = q["Kg2"] ** 2 * q["Jm2"] + q["J2fix"]
+        drive = q["Kg2"] ** 2 * q["Jm2"] + q["J2fix"]
         J2, B1, B2 = q["J22"], q["B21"], q["B22"]
+    J1 = drive if J1 is None else check_real("J1", J1, positive=True)
     if Ks is None:
         Ks = q["E"] * q["w" + s] * q["t" + s] ** 3 / (4 * q["Lb" + s])
     Ks = check_real("Ks", Ks, positive=True)
     return J1, J2, B1, B2, Ks, q["eta"] * q["Km" + s] * q["Kg" + s]
 
 
-def quanser_lumped_stage(stage=1, Ks=None, name=None):
+def quanser_lumped_stage(stage=1, Ks=None, name=None, *, J1=None):
     r"""Quanser's decoupled lumped model of one stage of the 2DSFL.
 
     The 2DSFL Reference Manual models each stage as two inertias, the drive
@@ -58,6 +59,9 @@ def quanser_lumped_stage(stage=1, Ks=None, name=None):
         and 6.86) if None.
     name : str, optional
         System name; ``"quanser_stage<stage>"`` if None.
+    J1 : float, optional
+        The drive's inertia [kg m^2]; Quanser's :math:`K_g^2 J_m` plus the
+        fixture's (0.0635 and 0.0030) if None.
 
     Returns
     -------
@@ -68,7 +72,7 @@ def quanser_lumped_stage(stage=1, Ks=None, name=None):
     Raises
     ------
     ValueError
-        If ``stage`` is not 1 or 2 or ``Ks`` is not positive.
+        If ``stage`` is not 1 or 2, or ``Ks`` or ``J1`` is not positive.
 
     Examples
     --------
@@ -81,7 +85,7 @@ def quanser_lumped_stage(stage=1, Ks=None, name=None):
     >>> sys.input_labels
     ['i_cmd[0]']
     """
-    J1, J2, B1, B2, Ks, ktg = _lumped_constants(stage, Ks)
+    J1, J2, B1, B2, Ks, ktg = _lumped_constants(stage, Ks, J1)
     A = np.array([
         [0, 0, 1, 0],
         [0, 0, 0, 1],
