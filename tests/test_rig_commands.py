@@ -121,6 +121,9 @@ def test_a_reading_written_again_is_its_file(reading, tmp_path):
         with pytest.raises(ValueError, match="stderr|comment"):
             write_reading(tmp_path / "bad.json", tlfm.TLFMParameters(),
                           made_by="a test", **bad)
+    with pytest.raises(TypeError, match="parameters"):
+        write_reading(tmp_path / "bad.json", bundled["parameters"], made_by="a test",
+                      **parts)
     assert not (tmp_path / "bad.json").exists()
 
 

@@ -102,6 +102,8 @@ def write_reading(path, parameters, *, made_by, **parts):
 
     Raises
     ------
+    TypeError
+        If ``parameters`` is not a `TLFMParameters` (has no ``as_dict``).
     ValueError
         Before anything is written: if a part is missing or unknown, or if a
         value is not finite (JSON has no NaN).
@@ -118,6 +120,9 @@ def write_reading(path, parameters, *, made_by, **parts):
     >>> import json; json.load(open(path))["format"]
     'tlfm-parameters 1'
     """
+    # TLFMParameters by its seam, as_dict: the parameters module reads this one.
+    if not callable(getattr(parameters, "as_dict", None)):
+        raise TypeError(f"parameters must be a TLFMParameters, got {parameters!r:.60}")
     missing = [k for k in _PARTS if k not in parts]
     unknown = sorted(set(parts) - set(_PARTS))
     if missing or unknown:
