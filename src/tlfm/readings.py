@@ -97,8 +97,10 @@ def write_reading(path, parameters, *, made_by, **parts):
         The fitted parameters.
     made_by : str
         What made the file (a script's path).
-    stderr, fitted_on, validated_on, validation_rms, lumped_rms
-        As `quanser_reading` returns them; each is required.
+    **parts : dict
+        Each of ``stderr``, ``fitted_on``, ``validated_on``,
+        ``validation_rms`` and ``lumped_rms``, as `quanser_reading` returns
+        them; each is required.
 
     Raises
     ------
