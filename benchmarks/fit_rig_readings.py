@@ -240,17 +240,20 @@ def fit_unit(unit, fit_part, check_part, lqr, params, free, args, label=""):
             print(f"== {unit}{label}: Stribeck speeds from {speed:g} rad/s: cost "
                   f"{trial.optimizer.cost:.6g}")
         unidentified = [f for f, e in trial.stderr.items() if not math.isfinite(e)]
-        dropped = without_breakaway(trial.params, unidentified)
-        if dropped:
+        fields = list(free)
+        while dropped := without_breakaway(trial.params, unidentified):
             # The same model without those joints' breakaway (the data
             # sheet's), fitted on from there over the other fields: their
-            # standard errors, and a validation of the model kept.
+            # standard errors, and a validation of the model kept.  Fitted
+            # on, the other joint's breakaway may fall to its Coulomb level
+            # in turn: then it goes too.
             kept = trial.params.replace(**{f: 0.0 for f in dropped})
-            print(f"== {unit}{label}: {', '.join(dropped)} not identified, the "
-                  "breakaway level at or below the Coulomb level: without them "
-                  f"(cost {trial.optimizer.cost:.6g})")
-            trial = tlfm.identify([(fit_part, lqr)],
-                                  free=[f for f in free if f not in dropped],
+            gone = [f for f in fields if f in dropped]
+            fields = [f for f in fields if f not in dropped]
+            print(f"== {unit}{label}: {', '.join(unidentified)} not identified, the "
+                  "breakaway level at or below the Coulomb level: without "
+                  f"{', '.join(gone)} (cost {trial.optimizer.cost:.6g})")
+            trial = tlfm.identify([(fit_part, lqr)], free=fields,
                                   params=kept, validation=[(check_part, lqr)],
                                   workers=args.workers, max_nfev=args.max_nfev,
                                   jacobian_step=args.jacobian_step)
