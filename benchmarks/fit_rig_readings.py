@@ -2,12 +2,14 @@
 
 Run:  python benchmarks/fit_rig_readings.py [--unit unit-2011 unit-2026]
       [--out src/tlfm/data/readings] [--workers 2] [--max-nfev 150]
-      [--free F1,F2,...] [--stribeck-starts 0.1,0.3,1.0] [--inertia-starts 1]
+      [--free F1,F2,...] [--stribeck-starts 0.1,0.3,1.0] [--inertia-starts 1,2]
       [--jacobian-step 0.01]
 
 For each unit, `tlfm.identify` fits `FREE` (friction, the links' damping
-and rigidities, the gauges' gains and slopes, drive 1's inertia and the
-tip body's, from `light_tip_start`) to the first
+and rigidities, the gauges' gains and slopes, drive 1's inertia from each
+of `INERTIA_STARTS` and the tip body's from `light_tip_start`; a joint's
+breakaway left at its Coulomb level dropped, `without_breakaway`; about
+27 minutes for the two units on a 2-core machine) to the first
 part of its full-state LQR run, replayed with Quanser's controller as the
 rig ran it (`tlfm.quanser_lqr_controller`, 500 Hz, its 40 Hz and 2 Hz
 filters), and validates on the rest of the run, which the fit never saw:
