@@ -335,8 +335,10 @@ def _current_line(run):
 
     moves = run.measured.moves()
     ends = [m.start for m in moves[1:]] + [float(run.measured.time[-1])]
+    # A span must hold two of the spectrum's segments, each the power of two
+    # of samples at or above 1 / LINE_RESOLUTION, so under twice that.
     holds = [(m.stop + SETTLE_AFTER, end) for m, end in zip(moves, ends)
-             if end - m.stop - SETTLE_AFTER >= 2 / LINE_RESOLUTION]
+             if end - m.stop - SETTLE_AFTER >= 4 / LINE_RESOLUTION]
 
     def rms(rec, c, spans):
         return math.sqrt(np.mean([spectrum(rec.window(a, b), c, resolution=LINE_RESOLUTION)
