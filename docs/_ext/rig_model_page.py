@@ -340,18 +340,20 @@ def _current_line(run):
     holds = [(m.stop + SETTLE_AFTER, end) for m, end in zip(moves, ends)
              if end - m.stop - SETTLE_AFTER >= 4 / LINE_RESOLUTION]
 
-    def rms(rec, c, spans):
-        return math.sqrt(np.mean([spectrum(rec.window(a, b), c, resolution=LINE_RESOLUTION)
-                                  .power(LINE_BAND) for a, b in spans]))
+    def spectra(rec, c, spans):
+        return [spectrum(rec.window(a, b), c, resolution=LINE_RESOLUTION) for a, b in spans]
+
+    def rms(parts):
+        return math.sqrt(np.mean([p.power(LINE_BAND) for p in parts]))
     out = {}
     for c in ("i_m[0]", "i_m[1]"):
         own = [(m.start, m.stop) for m in moves if m.stage == int(c[-2])]
-        out[c] = {side: tuple(rms(rec, c, spans) for rec in (run.measured, run.simulated))
-                  for side, spans in (("moves", own), ("holds", holds))}
-        out[c]["frequency"] = float(np.median([
-            spectrum(run.measured.window(a, b), c, resolution=LINE_RESOLUTION)
-            .peak(LINE_BAND) for a, b in own]))
-        out[c]["locked"] = _locked_share(run.measured, int(c[-2]), own)
+        rig_moves = spectra(run.measured, c, own)
+        out[c] = {"moves": (rms(rig_moves), rms(spectra(run.simulated, c, own))),
+                  "holds": tuple(rms(spectra(rec, c, holds))
+                                 for rec in (run.measured, run.simulated)),
+                  "frequency": float(np.median([p.peak(LINE_BAND) for p in rig_moves])),
+                  "locked": _locked_share(run.measured, int(c[-2]), own)}
     return out
 
 
