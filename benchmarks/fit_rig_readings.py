@@ -37,8 +37,8 @@ import time
 import numpy as np
 
 import tlfm
-from tlfm.recordings.identification import JACOBIAN_STEP
 from tlfm.readings import write_reading
+from tlfm.recordings.identification import JACOBIAN_STEP
 from tlfm.recordings.replays import RINGING_CUTOFF
 
 #: The fitted fields: the joints' viscous, Coulomb and breakaway friction
@@ -206,18 +206,26 @@ def without_breakaway(params, unidentified):
 def fit_unit(unit, fit_part, check_part, lqr, params, free, args, label=""):
     """The fit of one unit from ``params``: the first stage, then the second
     from each of the Stribeck speeds' starts; the lowest cost among the
-    fits that identify every field (None if none does)."""
+    fits that identify every field they free (None if none does)."""
     start = time.perf_counter()
+
+    def fit_window(fields, initial, validate=True):
+        # One fit on the fitted window, validated on the other but in the
+        # first stage.
+        return tlfm.identify([(fit_part, lqr)], free=fields, params=initial,
+                             validation=[(check_part, lqr)] if validate else (),
+                             workers=args.workers, max_nfev=args.max_nfev,
+                             jacobian_step=args.jacobian_step)
+
+    def unidentified(trial):
+        return [f for f, e in trial.stderr.items() if not math.isfinite(e)]
+
     sticking = [f for f in free if f.startswith(("stiction", "stribeck_speed"))]
     if sticking:
         # First without the breakaway levels, from the start; then all of
         # FREE from there, each breakaway level starting above its fitted
         # Coulomb level (below it, it has no effect).
-        first = tlfm.identify([(fit_part, lqr)],
-                              free=[f for f in free if f not in sticking],
-                              params=params, workers=args.workers,
-                              max_nfev=args.max_nfev,
-                              jacobian_step=args.jacobian_step)
+        first = fit_window([f for f in free if f not in sticking], params, validate=False)
         params = first.params
         held = hold_torques(fit_part, params)
         print(f"== {unit}{label}: first stage in {time.perf_counter() - start:.0f} s; "
@@ -233,17 +241,13 @@ def fit_unit(unit, fit_part, check_part, lqr, params, free, args, label=""):
     speeds = [f for f in free if f.startswith("stribeck_speed")]
     fit = None
     for speed in args.stribeck_starts if speeds else (None,):
-        trial = tlfm.identify([(fit_part, lqr)], free=free,
-                              params=params.replace(**{f: speed for f in speeds}),
-                              validation=[(check_part, lqr)], workers=args.workers,
-                              max_nfev=args.max_nfev,
-                              jacobian_step=args.jacobian_step)
+        trial = fit_window(free, params.replace(**{f: speed for f in speeds}))
         if speeds:
             print(f"== {unit}{label}: Stribeck speeds from {speed:g} rad/s: cost "
                   f"{trial.optimizer.cost:.6g}")
-        unidentified = [f for f, e in trial.stderr.items() if not math.isfinite(e)]
+        missing = unidentified(trial)
         fields = list(free)
-        while dropped := without_breakaway(trial.params, unidentified):
+        while dropped := without_breakaway(trial.params, missing):
             # The same model without those joints' breakaway (the data
             # sheet's), fitted on from there over the other fields: their
             # standard errors, and a validation of the model kept.  Fitted
@@ -252,19 +256,16 @@ def fit_unit(unit, fit_part, check_part, lqr, params, free, args, label=""):
             kept = trial.params.replace(**{f: 0.0 for f in dropped})
             gone = [f for f in fields if f in dropped]
             fields = [f for f in fields if f not in dropped]
-            print(f"== {unit}{label}: {', '.join(unidentified)} not identified, the "
+            print(f"== {unit}{label}: {', '.join(missing)} not identified, the "
                   "breakaway level at or below the Coulomb level: without "
                   f"{', '.join(gone)} (cost {trial.optimizer.cost:.6g})")
-            trial = tlfm.identify([(fit_part, lqr)], free=fields,
-                                  params=kept, validation=[(check_part, lqr)],
-                                  workers=args.workers, max_nfev=args.max_nfev,
-                                  jacobian_step=args.jacobian_step)
+            trial = fit_window(fields, kept)
             print(f"== {unit}{label}: fitted on without them: cost "
                   f"{trial.optimizer.cost:.6g}")
-            unidentified = [f for f, e in trial.stderr.items() if not math.isfinite(e)]
-        if unidentified:
+            missing = unidentified(trial)
+        if missing:
             # A reading gives every fitted field its uncertainty.
-            print(f"== {unit}{label}: {', '.join(unidentified)} not identified (a "
+            print(f"== {unit}{label}: {', '.join(missing)} not identified (a "
                   "step moved no sample): this fit is not kept")
             continue
         if fit is None or trial.optimizer.cost < fit.optimizer.cost:
