@@ -806,6 +806,37 @@ def _heavier_drive(off, c):
     return " (" + "; ".join(said) + ")"
 
 
+def _line_cause(off, c):
+    """Where the rig's line rings beyond the model's, what could make it (a
+    sentence; empty if nowhere)."""
+    from tlfm.estimation.measurement import quanser_encoder_counts
+    from tlfm.parameters import TLFMParameters
+
+    faster = [u for u, f in off.items()
+              if f["line"][c]["moves"][0] > LINE_EXCESS * f["line"][c]["moves"][1]]
+    if not faster:
+        return ""
+    drive = int(c[-2]) + 1
+    mode = _loop_modes()[drive - 1]
+    if mode is not None and mode[1] < LIGHT_DAMPING:
+        loop = (f"Quanser's lumped model of stage {drive}, closed by the same "
+                f"controller, has a mode at {num(mode[0], 3)} Hz damped "
+                f"{pct(mode[1], 2)}, which a roughness of the gears' friction "
+                "would excite" + _heavier_drive(off, c))
+    else:
+        loop = ("the loop has no lightly damped mode of its own there "
+                f"on Quanser's lumped model of stage {drive}"
+                + (f" (its mode there is damped {pct(mode[1], 2)})"
+                   if mode is not None else ""))
+    counts = quanser_encoder_counts(TLFMParameters.quanser_2dsfl())
+    return (f"  On {_and(faster)} the rig's loop rings there while the "
+            f"stage moves, more than {short(LINE_EXCESS)} times the model's.  "
+            "What the moves excite there and the model lacks, these runs do "
+            f"not tell: {loop}, and a compliance of the gears would sit inside the "
+            f"loop (the encoders count the motors' turns, {_and(f'{n:,}' for n in counts)} "
+            "per joint revolution).")
+
+
 def _lock_sentence(off, c):
     """Whether the rig's line is locked to the motor's angle (a sentence)."""
     shares = {u: f["line"][c]["locked"] for u, f in off.items()}
@@ -852,33 +883,9 @@ def _peak_bullet(found, c):
         lines.append(f"on {u} {num(rig * 1e3, 2)} mA RMS near {num(line['frequency'], 2)} Hz "
                      f"(the fitted model's {num(model * 1e3, 2)} mA; "
                      f"{num(rig_hold * 1e3, 2)} mA in the holds)")
-    faster = [u for u, f in off.items()
-              if f["line"][c]["moves"][0] > LINE_EXCESS * f["line"][c]["moves"][1]]
-    from tlfm.estimation.measurement import quanser_encoder_counts
-    from tlfm.parameters import TLFMParameters
-    counts = quanser_encoder_counts(TLFMParameters.quanser_2dsfl())
-    mode = _loop_modes()[drive - 1]
     oscillation = (f"  Between {short(LINE_BAND[0])} and {short(LINE_BAND[1])} Hz, "
                    f"drive {drive}'s current during stage {drive}'s moves carries "
-                   + "; ".join(lines) + "."
-                   + (f"  On {_and(faster)} the rig's loop rings there while the "
-                      f"stage moves, more than {short(LINE_EXCESS)} times the model's.  "
-                      "What the moves excite there and the model lacks, these runs do "
-                      "not tell: " + (
-                          f"Quanser's lumped model of stage {drive}, closed by the same "
-                          f"controller, has a mode at {num(mode[0], 3)} Hz damped "
-                          f"{pct(mode[1], 2)}, which a roughness of the gears' friction "
-                          "would excite" + _heavier_drive(off, c) + ", "
-                          if mode is not None and mode[1] < LIGHT_DAMPING else
-                          "the loop has no lightly damped mode of its own there "
-                          f"on Quanser's lumped model of stage {drive}"
-                          + (f" (its mode there is damped {pct(mode[1], 2)})"
-                             if mode is not None else "") + ", ")
-                      + "and a compliance of the gears would sit inside the loop (the "
-                      f"encoders count the motors' turns, {_and(f'{n:,}' for n in counts)} "
-                      "per joint revolution)."
-                      if faster else "")
-                   + _lock_sentence(off, c))
+                   + "; ".join(lines) + "." + _line_cause(off, c) + _lock_sentence(off, c))
     return (f"**Drive {drive}'s peak current.**  The fitted model's peak is "
             + "; ".join(said) + f" (the target is {pct(PEAK_TARGET, 1)})." + filtered
             + oscillation
