@@ -12,7 +12,7 @@ import pytest
 from scipy.signal import butter, sos2zpk, sosfreqz
 
 import tlfm
-from tlfm.analysis.ringing import BAND_ORDER, modal_decays, ringing_bands
+from tlfm.analysis.ringing import BAND_ORDER, modal_decays, ringing_bands, zero_phase
 
 DT = 0.002
 T = np.arange(0, 12, DT)
@@ -115,3 +115,45 @@ def test_hold_bands_hold_each_mode_between_clamped_and_free_hubs():
         for f in (clamped[k], free[k]):
             assert bands[k, 0] < f < bands[k, 1]
     assert bands[1, 1] < min(clamped[2], free[2])
+
+
+def _butterworth_gain(f, cutoff, dt=0.002, n=BAND_ORDER):
+    # A digital Butterworth low-pass (bilinear, prewarped at its edge) has
+    # |H|^2 = 1 / (1 + (tan(pi f dt) / tan(pi fc dt))^(2n)); forward and
+    # backward, that is the signal's gain.
+    return 1 / (1 + (np.tan(np.pi * f * dt) / np.tan(np.pi * cutoff * dt)) ** (2 * n))
+
+
+@pytest.mark.parametrize("band, f, gain", [
+    ((0.0, 10.0), 10.0, 0.5),
+    ((0.0, 10.0), 20.0, _butterworth_gain(20.0, 10.0)),
+    ((0.0, 10.0), 1.0, _butterworth_gain(1.0, 10.0)),
+    ((25.0, 50.0), 25.0, 0.5),      # a band-pass's edges, half power each pass
+    ((25.0, 50.0), 50.0, 0.5),
+])
+def test_zero_phase_passes_a_sinusoid_at_the_butterworth_gain_and_in_phase(band, f, gain):
+    t = np.arange(0, 20, 0.002)
+    y = np.cos(2 * np.pi * f * t + 0.3)
+    out = zero_phase(y, 0.002, band)
+    middle = slice(t.size // 4, 3 * t.size // 4)     # away from the ends' transients
+    # in phase: the output is the input scaled, nothing of the quadrature left
+    quadrature = np.sin(2 * np.pi * f * t + 0.3)
+    scale = np.dot(out[middle], y[middle]) / np.dot(y[middle], y[middle])
+    leak = np.dot(out[middle], quadrature[middle]) / np.dot(y[middle], y[middle])
+    assert scale == pytest.approx(gain, rel=1e-3, abs=1e-6)
+    assert abs(leak) < 1e-3 * max(gain, 1e-3)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"band": (5.0, 3.0)}, "band must lie"),
+    ({"band": (-1.0, 3.0)}, "band must lie"),
+    ({"band": (1.0, 250.0)}, "band must lie"),
+    ({"band": [[1.0, 2.0]]}, "one pair"),
+    ({"dt": 0.0}, "dt must be positive"),
+    ({"y": np.zeros(10)}, "at least 64 samples"),
+    ({"y": np.zeros((100, 2))}, "1-D"),
+])
+def test_zero_phase_refuses_a_bad_argument_by_name(kwargs, match):
+    args = {"y": np.zeros(1000), "dt": 0.002, "band": (1.0, 3.0)} | kwargs
+    with pytest.raises(ValueError, match=match):
+        zero_phase(args["y"], args["dt"], args["band"])

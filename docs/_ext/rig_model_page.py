@@ -362,14 +362,11 @@ def _locked_share(rec, drive, spans):
     spans that a harmonic of its motor's turn explains (a least-squares fit
     of sin and cos of n K_g theta, n in `LOCK_HARMONICS`): a ripple of the
     gears, locked to the motor's angle, would show as a large share."""
-    from scipy.signal import butter, sosfiltfilt
-
+    from tlfm.analysis.ringing import zero_phase
     from tlfm.parameters import TLFMParameters
 
     gear = getattr(TLFMParameters.quanser_2dsfl(), f"Kg{drive + 1}")
-    nyquist = 0.5 / rec.dt
-    band = butter(4, [f / nyquist for f in LINE_BAND], "bandpass", output="sos")
-    line = sosfiltfilt(band, rec[f"i_m[{drive}]"])
+    line = zero_phase(rec[f"i_m[{drive}]"], rec.dt, LINE_BAND)
     inside = np.zeros(rec.time.size, dtype=bool)
     for a, b in spans:
         inside |= (rec.time >= a) & (rec.time <= b)

@@ -57,7 +57,8 @@ from scipy.signal import find_peaks
 
 from .._validation import as_float_array, check_positive_int, check_real
 
-__all__ = ["free_decay", "FreeDecay", "ringing_bands", "modal_decays"]
+__all__ = ["free_decay", "FreeDecay", "ringing_bands", "modal_decays", "zero_phase",
+           "BAND_ORDER"]
 
 #: Relative deviation of a half period from the median that ends the decay.
 _SPACING_TOLERANCE = 0.25
@@ -403,9 +404,77 @@ def ringing_bands(low, high):
     return np.column_stack([np.r_[low[0] / 2, edges], np.r_[edges, 2 * high[-1]]])
 
 
-#: Order of the Butterworth band-pass of `modal_decays` (each direction):
-#: a mode at twice the nearest edge is attenuated 2^-8 by the two passes.
+#: Order of the Butterworth filter of `zero_phase` (each direction): a
+#: mode at twice the nearest edge is attenuated 2^-8 by the two passes.
 BAND_ORDER = 4
+
+
+def zero_phase(y, dt, band, *, order=BAND_ORDER):
+    r"""A signal through a Butterworth filter run forward and backward.
+
+    The two passes (`scipy.signal.sosfiltfilt`) leave no phase shift, so
+    that a mode keeps its timing and decay; the gain is the filter's
+    squared: a low-pass of order :math:`n` and edge :math:`f_c` passes
+    :math:`1 / (1 + (\tan(\pi f\,dt) / \tan(\pi f_c\,dt))^{2n})`, half
+    at its edge.
+
+    Parameters
+    ----------
+    y : array_like
+        The signal, 1-D, uniformly sampled.
+    dt : float
+        Its sample time [s], > 0.
+    band : pair of float
+        The pass band ``(low, high)`` [Hz], ``0 <= low < high`` below the
+        Nyquist frequency; ``low = 0`` is a low-pass.
+    order : int, default `BAND_ORDER`
+        The filter's order in each direction.
+
+    Returns
+    -------
+    numpy.ndarray
+        The filtered signal, of ``y``'s length.
+
+    Raises
+    ------
+    ValueError
+        If ``y`` is not 1-D or has fewer than 64 samples, ``dt`` is not
+        positive, or ``band`` is not inside ``[0, Nyquist)``, low < high.
+
+    Examples
+    --------
+    A 2 Hz ringing passes a 10 Hz low-pass whole, and a 35 Hz line beside it
+    does not (half a second from either end, where the filter has settled):
+
+    >>> import numpy as np
+    >>> from tlfm.analysis.ringing import zero_phase
+    >>> t = np.arange(0, 4, 0.002)
+    >>> slow, fast = np.sin(2 * np.pi * 2 * t), 0.1 * np.sin(2 * np.pi * 35 * t)
+    >>> out = zero_phase(slow + fast, 0.002, (0.0, 10.0))
+    >>> bool(np.abs(out - slow)[250:-250].max() < 1e-4)
+    True
+    """
+    from scipy.signal import butter, sosfiltfilt
+
+    y = as_float_array("y", y)
+    if y.ndim != 1 or y.size < 64:
+        raise ValueError(f"y must be a 1-D array of at least 64 samples, got shape "
+                         f"{y.shape}")
+    dt = check_real("dt", dt)
+    if not dt > 0:
+        raise ValueError(f"dt must be positive, got {dt!r}")
+    order = check_positive_int("order", order)
+    nyquist = 0.5 / dt
+    band = as_float_array("band", band, trailing=(2,))
+    if band.ndim != 1:
+        raise ValueError(f"band must be one pair (low, high), got shape {band.shape}")
+    lo, hi = float(band[0]), float(band[1])
+    if not 0 <= lo < hi < nyquist:
+        raise ValueError(f"band must lie within [0, {nyquist:g}) Hz, low < high, "
+                         f"got {[lo, hi]}")
+    sos = (butter(order, hi / nyquist, output="sos") if lo == 0 else
+           butter(order, [lo / nyquist, hi / nyquist], btype="bandpass", output="sos"))
+    return sosfiltfilt(sos, y)
 
 
 def modal_decays(t, y, bands, *, start=None, stop=None, **options):
@@ -462,7 +531,6 @@ def modal_decays(t, y, bands, *, start=None, stop=None, **options):
     >>> round(one.frequency, 3), round(two.frequency, 3)
     (1.9, 5.6)
     """
-    from scipy.signal import butter, sosfiltfilt
     t = as_float_array("t", t)
     y = as_float_array("y", y)
     if t.ndim != 1 or y.shape != t.shape:
@@ -487,9 +555,7 @@ def modal_decays(t, y, bands, *, start=None, stop=None, **options):
                          "samples, fewer than 64")
     found = []
     for lo, hi in bands:
-        sos = butter(BAND_ORDER, [lo / nyquist, hi / nyquist], btype="bandpass",
-                     output="sos")
-        part = sosfiltfilt(sos, y)[window]
+        part = zero_phase(y, float(dt.mean()), (lo, hi))[window]
         try:
             decay = free_decay(t[window], part, **options)
         except ValueError:

@@ -28,7 +28,7 @@ import control as ct
 from .._labels import HOLD_SETTLE
 from .._validation import check_positive_int, check_real
 from ..analysis.modal import natural_frequencies
-from ..analysis.ringing import free_decay, modal_decays, ringing_bands
+from ..analysis.ringing import free_decay, modal_decays, ringing_bands, zero_phase
 from ..arm import TLFMPlant
 from ..drives import QUANSER_CURRENT_LIMIT, quanser_lumped_stage
 from ..estimation.measurement import quanser_encoder_counts
@@ -222,12 +222,11 @@ def _smoothed(time, y):
     # frequency and decay, a move's current its peak, while what is faster
     # (a recovered gauge reading carries its filter's inverse, which lifts
     # noise near the Nyquist frequency; the rigs' currents carry a 35 Hz
-    # oscillation of an encoder count or two) no longer makes the extrema.
-    from scipy.signal import butter, sosfiltfilt
-    nyquist = 0.5 / float(np.mean(np.diff(time)))
-    if RINGING_CUTOFF >= nyquist or len(y) < 64:
+    # oscillation of their loops) no longer makes the extrema.
+    dt = float(np.mean(np.diff(time)))
+    if RINGING_CUTOFF >= 0.5 / dt or len(y) < 64:
         return y
-    return sosfiltfilt(butter(4, RINGING_CUTOFF / nyquist, output="sos"), y)
+    return zero_phase(y, dt, (0.0, RINGING_CUTOFF))
 
 
 def _modes(time, y, band, start, stop):
