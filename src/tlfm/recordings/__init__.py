@@ -97,8 +97,10 @@ rig (the law the ``lqg_stage1`` runs ran, with Quanser's LQR on stage 2).
 Replaying and fitting
 ---------------------
 `replay` runs a recording's loop on the model, `replay_lumped` on Quanser's
-lumped model, `identify` fits the model's parameters to recordings, and
-`spectrum` reads which modes a channel carries (measured or replayed).
+lumped model, `identify` fits the model's parameters to recordings,
+`spectrum` reads which modes a channel carries (measured or replayed), and
+`repeats` how alike a channel is through like moves (what of it a
+deterministic model can replay).
 
 Examples
 --------
@@ -122,6 +124,7 @@ from .identification import (DEFAULT_BOUNDS, DEFAULT_FREE, FIT_CHANNELS, Identif
                        identify)
 from .replays import (SETTLE_AFTER, Replay, ReplayMetrics, hold_bands, replay,
                       replay_lumped, replay_metrics)
+from .repeats import LIKE_TOLERANCE, Repeat, repeats
 from .spectra import SPECTRUM_RESOLUTION, Spectrum, spectrum
 
 __all__ = [
@@ -155,6 +158,9 @@ __all__ = [
     "spectrum",
     "Spectrum",
     "SPECTRUM_RESOLUTION",
+    "repeats",
+    "Repeat",
+    "LIKE_TOLERANCE",
     "identify",
     "Identification",
     "DEFAULT_FREE",
