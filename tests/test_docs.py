@@ -590,3 +590,51 @@ def test_the_rig_model_page_tells_a_gear_ripple_from_a_free_oscillation():
     for f in (31.0, 35.0, 40.0):
         rec = Recording(t, {"theta[0]": theta, "i_m[0]": 0.02 * np.sin(2 * np.pi * f * t)})
         assert _locked_share(rec, 0, spans) < LOCK_SHARE, f
+
+
+def test_the_rig_model_page_reads_like_moves_peaks_and_their_directions():
+    # A run of four moves of stage 1, up, down, up, down, whose current
+    # peaks are set by construction: 0.75 and 0.74 A up, 0.68 and 0.69 A
+    # down, with a 31 Hz ringing laid down alike in like moves.  The model's
+    # run peaks at 0.64 A each way.
+    from rig_model_page import DIRECTION_SHARE, _direction_sentence, _like_moves
+
+    from tlfm.recordings import Recording
+
+    dt, duration = 0.002, 0.8
+    t = np.arange(0.0, 16.0, dt)
+    starts, levels = (1.0, 5.0, 9.0, 13.0), (-0.4, 0.4, -0.4, 0.4, -0.4)
+    ref = np.full(t.size, levels[0])
+    for t0, a, b in zip(starts, levels, levels[1:]):
+        s = np.clip((t - t0) / duration, 0, 1)
+        ref = np.where(t >= t0, a + (b - a) * (3 * s ** 2 - 2 * s ** 3), ref)
+
+    def current(peaks, ring):
+        out = np.zeros(t.size)
+        for t0, peak, sign in zip(starts, peaks, (1, -1, 1, -1)):
+            tau = t - t0
+            bump = np.where((tau > 0) & (tau < duration), np.sin(np.pi * tau / duration) ** 2, 0)
+            line = ring * np.where(tau > 0, np.exp(-6 * tau) * np.sin(2 * np.pi * 31 * tau), 0)
+            out += sign * (peak * bump + line * (tau < duration))
+        return out
+    rig = Recording(t, {"theta_ref[0]": ref, "i_m[0]": current((0.75, 0.68, 0.74, 0.69),
+                                                                 0.01)})
+    model = Recording(t, {"theta_ref[0]": ref, "i_m[0]": current((0.64,) * 4, 0.0)})
+    like = _like_moves(rig, model, 0)
+    # each pair's line, band-passed, is the same ringing: it repeats (but for
+    # what the two bumps, of unlike sizes, leak into the band)
+    assert like["line"] == pytest.approx([1.0, 1.0], abs=1e-4)
+    # the peaks, within the ringing's share of them (at most 0.01 A)
+    assert like["up"][0] == pytest.approx(0.745, abs=0.011)
+    assert like["down"][0] == pytest.approx(0.685, abs=0.011)
+    assert like["up"][1] == like["down"][1] == pytest.approx(0.64, abs=1e-12)
+    assert like["spread"] == pytest.approx(0.01 / 0.75, abs=0.011 / 0.68)
+    said = _direction_sentence({"unit": {"like": {"i_m[0]": like}}}, "i_m[0]")
+    up, down = (f"{like[way][0]:.3f}" for way in ("up", "down"))
+    assert (f"on unit {up} A in the moves up and {down} A in the moves down (the "
+            "model's 0.640 and 0.640 A)") in said
+    # alike both ways on the rig: nothing to say
+    rig = Recording(t, {"theta_ref[0]": ref, "i_m[0]": current((0.75,) * 4, 0.01)})
+    like = _like_moves(rig, model, 0)
+    assert abs(like["up"][0] - like["down"][0]) < DIRECTION_SHARE * like["up"][0]
+    assert _direction_sentence({"unit": {"like": {"i_m[0]": like}}}, "i_m[0]") == ""

@@ -74,6 +74,11 @@ LOCK_SHARE = 0.1
 #: A closed-loop mode damped less than this is said to be lightly damped.
 LIGHT_DAMPING = 0.1
 
+#: A drive's peaks are said to depend on the move's direction when the mean
+#: peak of its stage's moves up and that of its moves down differ by more
+#: than this share of the larger.
+DIRECTION_SHARE = 0.05
+
 #: A drive's current is said to ring in `LINE_BAND` beyond the model's
 #: when the rig's RMS there, during the stage's moves, exceeds the fitted
 #: model's by more than this factor.
@@ -379,6 +384,39 @@ def _locked_share(rec, drive, spans):
     return max(shares)
 
 
+def _like_moves(rec, sim, drive):
+    """What of drive's current repeats through like moves of its stage (the
+    same move from the same origin to the same target) over a whole run, the
+    rig's ``rec`` and the model's ``sim`` of it: ``{"line": correlations of
+    the rig's line in `LINE_BAND`, "noise": what independent noises in that
+    band score over the shortest move, 1/sqrt(2 B T), "spread": the largest
+    difference of the rig's raw peaks of like moves (share of the larger),
+    "up" and "down": (rig, model) mean peak [A] of the moves each way}``, or
+    None without like moves."""
+    from tlfm.recordings import repeats
+
+    c = f"i_m[{drive}]"
+
+    def own(found):
+        return [r for r in found if r.first.stage == drive]
+    rig, model = own(repeats(rec, c)), own(repeats(sim, c))
+    if not rig:
+        return None
+    if len(model) != len(rig):
+        raise ValueError(f"the model's run of {c} pairs {len(model)} like moves, the "
+                         f"rig's {len(rig)}: not the same references")
+    shortest = min(r.first.stop - r.first.start for r in rig)
+    out = {"line": [r.correlation for r in own(repeats(rec, c, band=LINE_BAND))],
+           "noise": 1 / math.sqrt(2 * (LINE_BAND[1] - LINE_BAND[0]) * shortest),
+           "spread": max(abs(abs(a) - abs(b)) / max(abs(a), abs(b))
+                         for r in rig for a, b in [r.peaks])}
+    for way, up in (("up", True), ("down", False)):
+        pairs = [(r, m) for r, m in zip(rig, model) if (r.first.target > r.first.origin) == up]
+        out[way] = tuple(float(np.mean([abs(p) for x in side for p in x.peaks]))
+                         for side in zip(*pairs)) if pairs else None
+    return out
+
+
 @functools.cache
 def _loop_modes(J1=(None, None)):
     """The least damped mode in `LINE_BAND` of each stage of Quanser's lumped
@@ -434,6 +472,9 @@ def _unit_section(data, unit, lqr, sheet):
     found["peak_times"] = {c: _peak_time(runs[f"reading {unit}"], c)
                            for c in ("i_m[0]", "i_m[1]")}
     found["line"] = _current_line(runs[f"reading {unit}"])
+    whole = _run(check_on["run"])
+    model = tlfm.replay(whole, lqr, params).simulated
+    found["like"] = {c: _like_moves(whole, model, int(c[-2])) for c in ("i_m[0]", "i_m[1]")}
     found["free"] = tuple(reading["stderr"])
     found["params"] = params
     found["replay"] = lambda p: tlfm.replay(part, lqr, p).metrics
@@ -840,11 +881,58 @@ def _lock_sentence(off, c):
     free = [u for u, share in shares.items() if share < LOCK_SHARE]
     if not free:
         return ""
-    return (f"  On {_and(free)} its phase is not locked to the motor's angle: sines "
-            f"of {_and(map(str, LOCK_HARMONICS))} times that angle explain at most "
-            + _and(f"{pct(shares[u], 2)} of it on {u}" for u in free)
-            + ", so it is not a ripple of the gears that a model could replay in "
-            "phase, and neither is the part of the peak it makes.")
+    return (f"  Sines of {_and(map(str, LOCK_HARMONICS))} times the motor's angle "
+            "explain at most " + _and(f"{pct(shares[u], 2)} of it on {u}" for u in free)
+            + ": it is not locked to the motor's turn, as a ripple of its gears would be.")
+
+
+def _repeat_sentence(off, c):
+    """Whether the rig's line and raw peaks come back with each like move (a
+    sentence; empty without like moves)."""
+    like = {u: f["like"][c] for u, f in off.items() if f["like"][c] is not None}
+    if not like:
+        return ""
+    drive = int(c[-2]) + 1
+
+    def span(values):
+        lo, hi = min(values), max(values)
+        return num(lo, 2) if round(lo, 2) == round(hi, 2) else f"{num(lo, 2)}–{num(hi, 2)}"
+    noise = max(x["noise"] for x in like.values())
+    said = _and(f"{span(x['line'])} on {u}" for u, x in like.items())
+    spread = _and(f"{pct(x['spread'], 2)} on {u}" for u, x in like.items())
+    repeats = all(min(x["line"]) > 3 * x["noise"] for x in like.values())
+    return (f"  Yet it comes back with each like move (stage {drive}'s move from the "
+            "same origin to the same target, which the rig runs once a period): over "
+            f"the whole run, the line correlates between like moves at {said}, where "
+            f"independent noises in that band would score about ±{num(noise, 2)} "
+            "over a move"
+            + (": it is the loop's deterministic answer to the move, not noise, and a "
+               "model with the rig's loop dynamics there would replay it" if repeats else "")
+            + f".  The rig's raw peaks repeat as well: like moves' peaks differ by at "
+            f"most {spread}, against the target's {pct(PEAK_TARGET, 1)}.")
+
+
+def _direction_sentence(off, c):
+    """Where the rig's peaks depend on the move's direction and the model's
+    do not (a sentence; empty if nowhere)."""
+    def differ(up, down):
+        return abs(up - down) / max(up, down)
+    said = []
+    for u, f in off.items():
+        x = f["like"][c]
+        if x is None or x["up"] is None or x["down"] is None:
+            continue
+        (rig_up, model_up), (rig_down, model_down) = x["up"], x["down"]
+        if (differ(rig_up, rig_down) > DIRECTION_SHARE
+                and differ(model_up, model_down) < DIRECTION_SHARE / 2):
+            said.append(f"on {u} {num(rig_up, 3)} A in the moves up and "
+                        f"{num(rig_down, 3)} A in the moves down (the model's "
+                        f"{num(model_up, 3)} and {num(model_down, 3)} A)")
+    if not said:
+        return ""
+    return ("  The rig's peaks depend on the move's direction, the model's do not: "
+            + "; ".join(said) + ".  What the model lacks there differs with the "
+            "direction of the move, as a friction that is not the same both ways would.")
 
 
 def _peak_bullet(found, c):
@@ -882,7 +970,8 @@ def _peak_bullet(found, c):
                      f"{num(rig_hold * 1e3, 2)} mA in the holds)")
     oscillation = (f"  Between {short(LINE_BAND[0])} and {short(LINE_BAND[1])} Hz, "
                    f"drive {drive}'s current during stage {drive}'s moves carries "
-                   + "; ".join(lines) + "." + _line_cause(off, c) + _lock_sentence(off, c))
+                   + "; ".join(lines) + "." + _line_cause(off, c) + _lock_sentence(off, c)
+                   + _repeat_sentence(off, c) + _direction_sentence(off, c))
     return (f"**Drive {drive}'s peak current.**  The fitted model's peak is "
             + "; ".join(said) + f" (the target is {pct(PEAK_TARGET, 1)})." + filtered
             + oscillation
