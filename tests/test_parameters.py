@@ -64,7 +64,7 @@ NONNEGATIVE = ["Jh1", "Jh2", "mh2", "Mp", "Jp", "Beq1", "Beq2", "Km1", "Km2",
                "current_lag2", "stiction1", "stiction2", "stribeck_speed1",
                "stribeck_speed2"]
 EFFICIENCY = ["eta_g1", "eta_g2", "eta_m1", "eta_m2"]
-SIGNED = ["gauge_slope1", "gauge_slope2"]
+SIGNED = ["gauge_slope1", "gauge_slope2", "torque_bias1", "torque_bias2"]
 
 
 def test_every_field_is_validated():

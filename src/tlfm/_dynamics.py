@@ -81,6 +81,10 @@ class ModelMatrices:
         The joints' Stribeck speeds :math:`v_{S,i}` [rad/s] (0: the sliding
         friction is at the Coulomb level as soon as the joint moves;
         `sliding_friction`).
+    torque_bias : ndarray, shape (2,)
+        The constant torques on the joints :math:`\tau_{b,i}` [N m]
+        (``torque_bias1``, ``torque_bias2``): :math:`g` of eq (3) carries
+        :math:`-\tau_b` on the joint rows.
 
     Examples
     --------
@@ -111,6 +115,12 @@ class ModelMatrices:
     D_rest: np.ndarray
     static_friction: np.ndarray
     stribeck_speeds: np.ndarray
+    torque_bias: np.ndarray
+
+    @property
+    def has_torque_bias(self):
+        """Whether a joint carries a constant torque (else none is added)."""
+        return bool(self.torque_bias.any())
 
     @property
     def has_friction(self):
@@ -354,7 +364,8 @@ def assemble(params, shapes):
         tip_angle_rows=tip_rows / np.array([[p.L1], [p.L2]]),
         alpha2_row=j_alpha,                 # alpha2 = j_alpha . q
         friction=friction, coulomb_speed=float(p.coulomb_speed), D_rest=D_rest,
-        static_friction=static, stribeck_speeds=stribeck)
+        static_friction=static, stribeck_speeds=stribeck,
+        torque_bias=np.array([p.torque_bias1, p.torque_bias2]))
     for value in vars(matrices).values():
         if isinstance(value, np.ndarray):
             value.setflags(write=False)

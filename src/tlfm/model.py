@@ -85,9 +85,12 @@ sampled loops' exact law has it (`tlfm.sampling.coulomb_impulses`).  With a
 Stribeck speed :math:`v_{S,i}` (``stribeck_speed1``, ``stribeck_speed2``)
 the friction instead falls from :math:`F_{s,i}` to :math:`F_{c,i}` over
 rates of a few :math:`v_{S,i}` (`ModelMatrices.sliding_friction`): a joint
-slides slowly against nearly its breakaway level, as geared drives do.  The
-functions below return :math:`g = h + Kq + D\dot q + b f`, everything but
-:math:`N\ddot q` and the torques.
+slides slowly against nearly its breakaway level, as geared drives do.  A
+constant torque on a joint (``torque_bias1``, ``torque_bias2``, none by
+default) adds to the drive's, :math:`b(\tau + \tau_d + \tau_b)`: with
+the friction, a joint that slides one way against more than the other.  The
+functions below return :math:`g = h + Kq + D\dot q + b f - b\tau_b`,
+everything but :math:`N\ddot q` and the torques.
 """
 
 from __future__ import annotations
@@ -393,6 +396,8 @@ class TLFMModel(TipKinematics, RestLinearization, ArmEnergy):
         rhs = np.array(coeff + xl + u.tolist()) @ self._m.rhs_rows
         if self._m.has_friction:
             rhs[:2] -= friction_torques(self._m, x[self.nq:self.nq + 2])
+        if self._m.has_torque_bias:
+            rhs[:2] += self._m.torque_bias
         return solve_spd(N, rhs, "mass matrix")
 
     # ------------------------------------------------------------------
@@ -414,7 +419,7 @@ class TLFMModel(TipKinematics, RestLinearization, ArmEnergy):
         r"""Mass matrix and all other terms of eq (3) at states ``x``, in one call.
 
         .. math:: N(q), \qquad g(q, \dot q) = h(q, \dot q) + K q + D \dot q
-                  + b f(\dot\theta),
+                  + b f(\dot\theta) - b \tau_b,
 
         so that eq (3) reads :math:`N\ddot q + g = b(\tau + \tau_d)`.  This
         is the evaluation a simulation or a controller needs once per
@@ -452,6 +457,8 @@ class TLFMModel(TipKinematics, RestLinearization, ArmEnergy):
             g = h + x @ self._m.KD
         if self._m.has_friction:
             g[..., :2] += friction_torques(self._m, x[..., self.nq:self.nq + 2])
+        if self._m.has_torque_bias:
+            g[..., :2] -= self._m.torque_bias
         return N, g
 
     def accelerations_from(self, N, g, u):

@@ -133,6 +133,10 @@ FIELD_INFO = MappingProxyType({
                      "angle, the arm at rest"),
     "gauge_slope2": ("rad/rad", "link 2's gauge reading per radian of joint 2's "
                      "angle, the arm at rest"),
+    "torque_bias1": ("N m", "constant torque on joint 1, in the sense of its angle "
+                     "(a friction that differs by twice it between the directions)"),
+    "torque_bias2": ("N m", "constant torque on joint 2, in the sense of its angle "
+                     "(a friction that differs by twice it between the directions)"),
     "coulomb_speed": ("rad/s", "joint rate over which the Coulomb friction "
                        "reaches 76 % of its level (tanh regularisation)"),
     "Km1": ("V s/rad", "motor 1 back-EMF constant"),
@@ -222,7 +226,7 @@ _NONNEGATIVE = ("Jh1", "Jh2", "mh2", "Mp", "Jp", "Beq1", "Beq2",
                 "current_lag1", "current_lag2", "stiction1", "stiction2",
                 "stribeck_speed1", "stribeck_speed2")
 _EFFICIENCIES = ("eta_g1", "eta_g2", "eta_m1", "eta_m2")
-_SIGNED = ("gauge_slope1", "gauge_slope2")
+_SIGNED = ("gauge_slope1", "gauge_slope2", "torque_bias1", "torque_bias2")
 
 
 @dataclass(frozen=True)
@@ -314,6 +318,17 @@ class TLFMParameters:
         to the Coulomb one as :math:`F_{c,i} + (F_{s,i} - F_{c,i})
         e^{-(\dot\theta_i / v_{S,i})^2}`; with 0 it is at the Coulomb level
         as soon as the joint moves.
+    torque_bias1, torque_bias2 : float
+        A constant torque on each joint [N m], in the sense of its angle,
+        any sign (0 by default): it adds to the drive's torque in eq (3),
+        :math:`N\ddot q + g = b(\tau + \tau_d + \tau_b)`.  The same as a
+        friction whose levels differ by :math:`2\tau_{b,i}` between the two
+        directions (sliding in the sense of :math:`\tau_{b,i}`, the joint
+        feels :math:`F - \tau_{b,i}`; against it, :math:`F + \tau_{b,i}`;
+        at rest it holds within :math:`[-F_s - \tau_{b,i}, F_s -
+        \tau_{b,i}]` of drive torque), or a steady load (a cable's pull, a
+        tilted table).  The rigs' drives need more current in the moves one
+        way than the other (`tlfm.recordings.repeats`).
 
     Raises
     ------
@@ -384,6 +399,8 @@ class TLFMParameters:
     stiction2: float = 0.0
     stribeck_speed1: float = 0.0
     stribeck_speed2: float = 0.0
+    torque_bias1: float = 0.0
+    torque_bias2: float = 0.0
 
     def __post_init__(self):
         for name in _POSITIVE:

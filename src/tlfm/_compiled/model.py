@@ -26,9 +26,10 @@ __all__ = ["pack_model", "terms", "cholesky_solve", "accelerations",
 #: coordinates, the handles of W, the stacked N_m, the rows of g and the
 #: joints' friction ``[coulomb1, coulomb2, coulomb_speed, stribeck_speed,
 #: F_s1 - coulomb1, F_s2 - coulomb2]`` (the Stribeck peak's rate and the
-#: breakaway levels' excess, `tlfm._dynamics.friction_torques`), then 1 if a
-#: joint has friction.
-MODEL_RECORD = 10
+#: breakaway levels' excess, `tlfm._dynamics.friction_torques`), 1 if a
+#: joint has friction, then the handle of the joints' constant torques
+#: ``[torque_bias1, torque_bias2]``.
+MODEL_RECORD = 11
 
 _weights = jit(weights_and_rates)
 
@@ -48,7 +49,7 @@ def pack_model(pack, matrices):
                                     m.stribeck_speed,
                                     *(m.static_friction - m.friction),
                                     *m.stribeck_speeds]),
-                        int(m.has_friction)])
+                        int(m.has_friction), pack.array(m.torque_bias)])
 
 
 @jit
@@ -60,7 +61,7 @@ def scratch_size(nq):
 
 @jit
 def terms(F, I, rec, x, N, g, w):
-    """N(q) into ``N`` and g = h + K q + D qd + b f into ``g`` at the state ``x``.
+    """N(q) into ``N`` and g = h + K q + D qd + b f - b tau_b into ``g`` at the state ``x``.
 
     ``w``: scratch, at least ``2 (7 + 2 nq)`` long.
     """
@@ -121,6 +122,9 @@ def terms(F, I, rec, x, N, g, w):
                 else:
                     u = v / fc[3]
                     g[i] += fc[4 + i] * u * math.exp(0.5 * (1.0 - u * u))
+    bias = vec(F, I, I[rec + 10])
+    g[0] -= bias[0]
+    g[1] -= bias[1]
 
 
 @jit

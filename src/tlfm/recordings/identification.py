@@ -84,6 +84,7 @@ DEFAULT_BOUNDS = {
     "gauge_slope1": (-0.05, 0.05), "gauge_slope2": (-0.05, 0.05),
     "stribeck_speed1": (0.0, 5.0), "stribeck_speed2": (0.0, 5.0),
     "eta_g1": (0.2, 1.0), "eta_g2": (0.2, 1.0), "eta_m1": (0.2, 1.0), "eta_m2": (0.2, 1.0),
+    "torque_bias1": (-2.0, 2.0), "torque_bias2": (-0.5, 0.5),
 }
 
 #: The scale of a free field whose starting value is 0 (its unit's typical
@@ -92,7 +93,8 @@ SCALES = {"coulomb1": 1.0, "coulomb2": 0.1, "Jt1": 0.1, "Jh2": 1e-3, "Jr2": 1e-3
           "zeta1": 0.01, "zeta2": 0.01, "zeta": 0.01, "Mp": 0.1, "Jp": 1e-4,
           "current_lag1": 1e-3, "current_lag2": 1e-3, "Beq1": 1.0, "Beq2": 0.1,
           "stiction1": 1.0, "stiction2": 0.1, "gauge_slope1": 1e-3, "gauge_slope2": 1e-3,
-          "stribeck_speed1": 0.1, "stribeck_speed2": 0.1}
+          "stribeck_speed1": 0.1, "stribeck_speed2": 0.1, "torque_bias1": 0.1,
+          "torque_bias2": 0.01}
 
 
 @dataclass(frozen=True)
