@@ -202,6 +202,34 @@ def test_per_link_damping_fields_are_floats_and_none_means_zeta():
     assert all(isinstance(v, float) for v in p.as_dict().values())
 
 
+#: The arm the spun tests turn: straight, stiff links, no viscous damping.
+SPUN = tlfm.TLFMParameters.paper().replace(Beq1=0.0, Beq2=0.0, zeta=0.0, EI1=400.0,
+                                            EI2=100.0)
+
+
+def _spun_inertia(p):
+    # The number of coordinates and the whole arm's inertia about joint 1.
+    model = tlfm.TLFMModel(p, n_modes=1)
+    return model.nq, model.mass_matrix(np.zeros(model.nq))[0, 0]
+
+
+def _spin(p, w0, duration, dt=2e-3, substeps=40):
+    # The arm spun about joint 1 at w0 and left to itself, stepped as the
+    # sampled loops step it (h = 50 us: the stiff links' modes); the sample
+    # times and the states.
+    from tlfm.loops.stepping import ArmStepper
+    arm = tlfm.plant(p, n_modes=1)
+    step = ArmStepper(arm, None, dt / substeps, substeps)
+    x = np.zeros(2 * arm.model.nq)
+    x[arm.model.nq] = w0
+    times = np.arange(0, duration, dt)
+    states = [x]
+    for t in times[:-1]:
+        x = step(t, x, np.zeros(2), arm.params)
+        states.append(x)
+    return times, np.array(states)
+
+
 def test_sampled_arm_sticks_and_slips_as_the_closed_form(path):
     """The spun arm of the test above, stepped as the sampled loops step it:
     RK4 of the frictionless arm, then the exact Coulomb impulse each substep.
@@ -211,25 +239,11 @@ def test_sampled_arm_sticks_and_slips_as_the_closed_form(path):
     Defects: the impulse on the wrong joint or with the wrong sign, the
     half-step position correction missing (a stuck joint would creep), the
     impulse limit not scaled by the step."""
-    from tlfm.loops.stepping import ArmStepper
-    p = tlfm.TLFMParameters.paper().replace(
-        Beq1=0.0, Beq2=0.0, zeta=0.0, EI1=400.0, EI2=100.0, coulomb1=0.5,
-        coulomb2=0.5)
-    arm = tlfm.plant(p, n_modes=1)
-    nq = arm.model.nq
-    J = arm.model.mass_matrix(np.zeros(nq))[0, 0]
-    dt, substeps = 2e-3, 40                     # h = 50 us: the stiff links' modes
-    step = ArmStepper(arm, None, dt / substeps, substeps)
+    p = SPUN.replace(coulomb1=0.5, coulomb2=0.5)
     w0 = 1.0
-    x = np.zeros(2 * nq)
-    x[nq] = w0
+    nq, J = _spun_inertia(p)
     t_stop = J * w0 / p.coulomb1
-    times = np.arange(0, 1.3 * t_stop, dt)
-    states = [x]
-    for t in times[:-1]:
-        x = step(t, x, np.zeros(2), arm.params)
-        states.append(x)
-    X = np.array(states)
+    times, X = _spin(p, w0, 1.3 * t_stop)
     slipping = times < 0.95 * t_stop
     decel = p.coulomb1 / J
     # The links ring a little as joint 1 decelerates: bound by a hundredth.
@@ -309,26 +323,12 @@ def test_a_torque_bias_makes_the_friction_differ_between_directions(path, w0):
 
     Defects: the bias left out of the sampled loops' arm, or with the wrong
     sign (the two directions would swap), or beyond the friction's hold."""
-    from tlfm.loops.stepping import ArmStepper
     Fc, b = 0.5, 0.15
-    p = tlfm.TLFMParameters.paper().replace(
-        Beq1=0.0, Beq2=0.0, zeta=0.0, EI1=400.0, EI2=100.0, coulomb1=Fc, coulomb2=0.5,
-        torque_bias1=b)
-    arm = tlfm.plant(p, n_modes=1)
-    nq = arm.model.nq
-    J = arm.model.mass_matrix(np.zeros(nq))[0, 0]
-    dt, substeps = 2e-3, 40
-    step = ArmStepper(arm, None, dt / substeps, substeps)
+    p = SPUN.replace(coulomb1=Fc, coulomb2=0.5, torque_bias1=b)
+    nq, J = _spun_inertia(p)
     resisted = Fc - np.sign(w0) * b              # what the slip runs against
     t_stop = J * abs(w0) / resisted
-    x = np.zeros(2 * nq)
-    x[nq] = w0
-    times = np.arange(0, 1.3 * t_stop, dt)
-    states = [x]
-    for t in times[:-1]:
-        x = step(t, x, np.zeros(2), arm.params)
-        states.append(x)
-    X = np.array(states)
+    times, X = _spin(p, w0, 1.3 * t_stop)
     slipping = times < 0.95 * t_stop
     np.testing.assert_allclose(X[slipping, nq], w0 - np.sign(w0) * resisted / J * times[slipping],
                                rtol=0, atol=1e-2 * abs(w0))
