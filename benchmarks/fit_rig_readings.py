@@ -5,11 +5,12 @@ Run:  python benchmarks/fit_rig_readings.py [--unit unit-2011 unit-2026]
       [--free F1,F2,...] [--stribeck-starts 0.1,0.3,1.0] [--inertia-starts 1,2]
       [--jacobian-step 0.01]
 
-For each unit, `tlfm.identify` fits `FREE` (friction, the links' damping
-and rigidities, the gauges' gains and slopes, drive 1's inertia from each
-of `INERTIA_STARTS` and the tip body's from `light_tip_start`; a joint's
-breakaway left at its Coulomb level dropped, `without_breakaway`; about
-27 minutes for the two units on a 2-core machine) to the first
+For each unit, `tlfm.identify` fits `FREE` (friction and a steady torque
+per joint, the links' damping and rigidities, the gauges' gains and slopes,
+drive 1's inertia from each of `INERTIA_STARTS` and the tip body's from
+`light_tip_start`; a joint's breakaway left at its Coulomb level dropped,
+`without_breakaway`; about 42 minutes for the two units on a 2-core
+machine, 34 of them unit 2011's) to the first
 part of its full-state LQR run, replayed with Quanser's controller as the
 rig ran it (`tlfm.quanser_lqr_controller`, 500 Hz, its 40 Hz and 2 Hz
 filters), and validates on the rest of the run, which the fit never saw:
@@ -41,8 +42,9 @@ from tlfm.readings import write_reading
 from tlfm.recordings.identification import JACOBIAN_STEP
 from tlfm.recordings.replays import RINGING_CUTOFF
 
-#: The fitted fields: the joints' viscous, Coulomb and breakaway friction
-#: and Stribeck speeds, the links' damping and rigidities, the gauges' gains
+#: The fitted fields: the joints' viscous, Coulomb and breakaway friction,
+#: Stribeck speeds and steady torques, the links' damping and rigidities,
+#: the gauges' gains
 #: and their slopes with their joint's angle (which start from
 #: `Recording.gauge_slopes`), drive 1's inertia and the rotary inertia of the
 #: body at link 1's tip (which starts at `LIGHT_TIP`).  The inertias are what
@@ -100,9 +102,22 @@ from tlfm.recordings.replays import RINGING_CUTOFF
 #: (0.1): near-equal optima of a stick-slip cost that validate differently.
 #: The spread between them is how loosely the friction model pins the rig,
 #: not a better fit; the readings keep the default step.
+#:
+#: The steady torques on the joints, ``torque_bias1`` and ``torque_bias2``,
+#: came last: the rigs' drives draw more current in their moves one way
+#: than the other (`tlfm.recordings.repeats`, the rig model page).  With
+#: them the fitted windows' costs fall from 0.1110 to 0.1070 (unit 2011)
+#: and from 0.0893 to 0.0854 (unit 2026), the validation ratios to 0.40
+#: 0.41 0.28 0.43 0.41 0.28 and 0.30 0.15 0.25 0.22 0.31 0.10, the peak
+#: currents' errors from -7.0 % and -18.9 % to -4.2 % and -17.2 % (unit
+#: 2011) and from -14.5 % and -12.9 % to -12.5 % and -11.9 % (unit 2026).
+#: The torques come out small (0.051 and -0.0018 N m; -0.022 and -0.0036 N
+#: m): what differs between the directions is mostly in the moves, not a
+#: steady load (the rig model page's findings).
 FREE = ("Beq1", "Beq2", "coulomb1", "coulomb2", "stiction1", "stiction2",
         "stribeck_speed1", "stribeck_speed2", "zeta1", "zeta2", "gauge_gain1",
-        "gauge_gain2", "gauge_slope1", "gauge_slope2", "EI1", "EI2", "Jh1", "Jt1")
+        "gauge_gain2", "gauge_slope1", "gauge_slope2", "EI1", "EI2", "Jh1", "Jt1",
+        "torque_bias1", "torque_bias2")
 
 #: Where the fit starts the rotary inertia of the body at link 1's tip
 #: (drive 2's housing), when ``Jt1`` is free [kg m^2]: a fifth of the data
@@ -131,8 +146,11 @@ STRIBECK_STARTS = (0.1, 0.3, 1.0)
 #: without it, the kept fit costs 0.0893, with drive 1's inertia at twice
 #: the data sheet's and link 1 ringing within 1 % of the rig's (from the
 #: data sheet's: 4.0 % low).  Unit 2011's fits from twice it cost more
-#: (0.1112-0.1114 against 0.1110), and its reading stays the one from the
-#: data sheet's.
+#: (0.1112-0.1114 against 0.1110), and its reading was the one from the
+#: data sheet's.  With the steady torques (see FREE) both units' kept fits
+#: start from twice it: 0.0854 (against 0.0918 from the data sheet's) and
+#: 0.1070 (against 0.1083-0.1108), unit 2011's drive-1 inertia then at 4.3
+#: times the data sheet's.
 INERTIA_STARTS = (1.0, 2.0)
 
 CHANNELS = ("theta[0]", "theta[1]", "gauge[0]", "gauge[1]", "i_m[0]", "i_m[1]")

@@ -417,6 +417,26 @@ def _like_moves(rec, sim, drive):
     return out
 
 
+def _excess_current(rec, sim, drive):
+    """The mean of the rig's drive current less the model's [A], over a
+    whole run: in the drive's stage's moves up, in its moves down and in
+    the holds (from `tlfm.recordings.SETTLE_AFTER` after any move to the
+    next): ``{"up": ..., "down": ..., "holds": ...}`` (None where there
+    is no such part)."""
+    from tlfm.recordings import SETTLE_AFTER
+
+    c, t = f"i_m[{drive}]", rec.time
+    excess = rec[c] - sim[c]
+    moving = np.zeros(t.size, dtype=bool)
+    ways = {"up": np.zeros(t.size, dtype=bool), "down": np.zeros(t.size, dtype=bool)}
+    for mv in rec.moves():
+        moving |= (t >= mv.start) & (t <= mv.stop + SETTLE_AFTER)
+        if mv.stage == drive:
+            ways["up" if mv.target > mv.origin else "down"] |= (t >= mv.start) & (t <= mv.stop)
+    ways["holds"] = ~moving
+    return {k: float(excess[w].mean()) if w.any() else None for k, w in ways.items()}
+
+
 @functools.cache
 def _loop_modes(J1=(None, None)):
     """The least damped mode in `LINE_BAND` of each stage of Quanser's lumped
@@ -475,6 +495,7 @@ def _unit_section(data, unit, lqr, sheet):
     whole = _run(check_on["run"])
     model = tlfm.replay(whole, lqr, params).simulated
     found["like"] = {c: _like_moves(whole, model, int(c[-2])) for c in ("i_m[0]", "i_m[1]")}
+    found["excess"] = {c: _excess_current(whole, model, int(c[-2])) for c in ("i_m[0]", "i_m[1]")}
     found["free"] = tuple(reading["stderr"])
     found["params"] = params
     found["replay"] = lambda p: tlfm.replay(part, lqr, p).metrics
@@ -917,22 +938,43 @@ def _direction_sentence(off, c):
     do not (a sentence; empty if nowhere)."""
     def differ(up, down):
         return abs(up - down) / max(up, down)
-    said = []
+    said, units = [], []
     for u, f in off.items():
         x = f["like"][c]
         if x is None or x["up"] is None or x["down"] is None:
             continue
         (rig_up, model_up), (rig_down, model_down) = x["up"], x["down"]
-        if (differ(rig_up, rig_down) > DIRECTION_SHARE
-                and differ(model_up, model_down) < DIRECTION_SHARE / 2):
+        rig, model = differ(rig_up, rig_down), differ(model_up, model_down)
+        if rig > DIRECTION_SHARE and model < rig / 2:
+            units.append(u)
             said.append(f"on {u} {num(rig_up, 3)} A in the moves up and "
-                        f"{num(rig_down, 3)} A in the moves down (the model's "
-                        f"{num(model_up, 3)} and {num(model_down, 3)} A)")
+                        f"{num(rig_down, 3)} A in the moves down, {pct(rig, 2)} apart "
+                        f"(the model's {num(model_up, 3)} and {num(model_down, 3)} A, "
+                        f"{pct(model, 2)})")
     if not said:
         return ""
-    return ("  The rig's peaks depend on the move's direction, the model's do not: "
-            + "; ".join(said) + ".  What the model lacks there differs with the "
-            "direction of the move, as a friction that is not the same both ways would.")
+    drive = int(c[-2]) + 1
+    excess = []
+    for u in units:
+        f, x = off[u], off[u]["excess"][c]
+        if None in x.values():
+            continue
+        bias = getattr(f["params"], f"torque_bias{drive}")
+        # A move down draws negative current: more of it is a negative excess.
+        excess.append(f"{num(x['up'] * 1e3, 2)} mA in its moves up and "
+                      f"{num(-x['down'] * 1e3, 2)} mA in its moves down on {u} (and "
+                      f"{num(x['holds'] * 1e3, 2)} mA in the positive sense in the "
+                      f"holds; the fitted steady torque on joint {drive} is "
+                      f"{num(bias, 2)} N m)")
+    return ("  The rig's peaks depend on the move's direction, the model's far less: "
+            + "; ".join(said) + "."
+            + (f"  Over the whole run, the rig's drive {drive} draws on average, beyond "
+               "the model's current and in magnitude, " + "; ".join(excess)
+               + ": what the model lacks "
+               "differs between the directions of the moves, as a friction that "
+               "slides one way against more than the other would (a steady torque "
+               "adds the same signed current to the moves both ways, more in one "
+               "and less in the other, and the fit keeps it small)." if excess else ""))
 
 
 def _peak_bullet(found, c):
