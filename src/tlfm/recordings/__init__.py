@@ -124,7 +124,7 @@ from .identification import (DEFAULT_BOUNDS, DEFAULT_FREE, FIT_CHANNELS, Identif
                        identify)
 from .replays import (SETTLE_AFTER, Replay, ReplayMetrics, hold_bands, replay,
                       replay_lumped, replay_metrics)
-from .repeats import LIKE_TOLERANCE, Repeat, repeats
+from .repetition import LIKE_TOLERANCE, Repeat, repeats
 from .spectra import SPECTRUM_RESOLUTION, Spectrum, spectrum
 
 __all__ = [
