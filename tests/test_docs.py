@@ -639,7 +639,7 @@ def test_the_rig_model_page_reads_like_moves_peaks_and_their_directions():
     unit = {"like": {"i_m[0]": like}, "excess": {"i_m[0]": excess},
             "params": tlfm.TLFMParameters.quanser_2dsfl()}
     said = _direction_sentence({"unit": unit}, "i_m[0]")
-    assert "the fitted steady torque on joint 1 is 0 N m" in said
+    assert "the fitted steady torque on joint 1, 0 N m, is 0 mA of its current" in said
     up, down = (f"{like[way][0]:.3f}" for way in ("up", "down"))
     assert f"on unit {up} A in the moves up and {down} A in the moves down" in said
     assert "(the model's 0.640 and 0.640 A, 0 %)" in said

@@ -921,14 +921,14 @@ def _repeat_sentence(off, c):
     noise = max(x["noise"] for x in like.values())
     said = _and(f"{span(x['line'])} on {u}" for u, x in like.items())
     spread = _and(f"{pct(x['spread'], 2)} on {u}" for u, x in like.items())
-    repeats = all(min(x["line"]) > 3 * x["noise"] for x in like.values())
+    alike = all(min(x["line"]) > 3 * x["noise"] for x in like.values())
     return (f"  Yet it comes back with each like move (stage {drive}'s move from the "
             "same origin to the same target, which the rig runs once a period): over "
             f"the whole run, the line correlates between like moves at {said}, where "
             f"independent noises in that band would score about ±{num(noise, 2)} "
             "over a move"
             + (": it is the loop's deterministic answer to the move, not noise, and a "
-               "model with the rig's loop dynamics there would replay it" if repeats else "")
+               "model with the rig's loop dynamics there would replay it" if alike else "")
             + f".  The rig's raw peaks repeat as well: like moves' peaks differ by at "
             f"most {spread}, against the target's {pct(PEAK_TARGET, 1)}.")
 
@@ -953,6 +953,8 @@ def _direction_sentence(off, c):
                         f"{pct(model, 2)})")
     if not said:
         return ""
+    from tlfm.drives import drive_constants
+
     drive = int(c[-2]) + 1
     excess = []
     for u in units:
@@ -960,12 +962,14 @@ def _direction_sentence(off, c):
         if None in x.values():
             continue
         bias = getattr(f["params"], f"torque_bias{drive}")
+        ktg = drive_constants(f["params"].as_dict())[0][drive - 1]
         # A move down draws negative current: more of it is a negative excess.
         excess.append(f"{num(x['up'] * 1e3, 2)} mA in its moves up and "
                       f"{num(-x['down'] * 1e3, 2)} mA in its moves down on {u} (and "
                       f"{num(x['holds'] * 1e3, 2)} mA in the positive sense in the "
-                      f"holds; the fitted steady torque on joint {drive} is "
-                      f"{num(bias, 2)} N m)")
+                      f"holds; the fitted steady torque on joint {drive}, "
+                      f"{num(bias, 2)} N m, is {num(abs(bias) / ktg * 1e3, 2)} mA of "
+                      "its current)")
     return ("  The rig's peaks depend on the move's direction, the model's far less: "
             + "; ".join(said) + "."
             + (f"  Over the whole run, the rig's drive {drive} draws on average, beyond "
@@ -974,7 +978,7 @@ def _direction_sentence(off, c):
                "differs between the directions of the moves, as a friction that "
                "slides one way against more than the other would (a steady torque "
                "adds the same signed current to the moves both ways, more in one "
-               "and less in the other, and the fit keeps it small)." if excess else ""))
+               "and less in the other)." if excess else ""))
 
 
 def _peak_bullet(found, c):
