@@ -61,7 +61,7 @@ class Repeat(NamedTuple):
     --------
     >>> from tlfm.recordings import Move, Repeat
     >>> a = Move(stage=0, start=5.0, stop=5.886, origin=-0.436, target=0.436)
-    >>> b = a._replace(start=15.0, stop=15.886)
+    >>> b = Move(stage=0, start=15.0, stop=15.886, origin=-0.436, target=0.436)
     >>> r = Repeat(a, b, correlation=0.92, peaks=(0.601, 0.581))
     >>> round(abs(r.peaks[1] - r.peaks[0]) / abs(r.peaks[0]), 3)
     0.033
