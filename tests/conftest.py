@@ -129,6 +129,17 @@ def random_friction_steps(seed, count):
         yield W, v, c, rng
 
 
+def smooth_steps(t, starts, levels, duration):
+    """A reference that steps from each of ``levels`` to the next, one
+    smooth step (3 s^2 - 2 s^3, s from 0 to 1 over ``duration``) at each of
+    ``starts``: a run's moves, for the tests that read them."""
+    ref = np.full(np.shape(t), float(levels[0]))
+    for t0, a, b in zip(starts, levels, levels[1:]):
+        s = np.clip((t - t0) / duration, 0, 1)
+        ref = np.where(t >= t0, a + (b - a) * (3 * s ** 2 - 2 * s ** 3), ref)
+    return ref
+
+
 def random_states(model, rng, size, angle=np.pi, deflection=5e-3,
                   rate=2.0, deflection_rate=0.2):
     """Random (q, qd) batches with physically sized entries."""

@@ -600,15 +600,13 @@ def test_the_rig_model_page_reads_like_moves_peaks_and_their_directions():
     from rig_model_page import (DIRECTION_SHARE, _direction_sentence, _excess_current,
                                 _like_moves)
 
+    from conftest import smooth_steps
     from tlfm.recordings import Recording
 
     dt, duration = 0.002, 0.8
     t = np.arange(0.0, 16.0, dt)
-    starts, levels = (1.0, 5.0, 9.0, 13.0), (-0.4, 0.4, -0.4, 0.4, -0.4)
-    ref = np.full(t.size, levels[0])
-    for t0, a, b in zip(starts, levels, levels[1:]):
-        s = np.clip((t - t0) / duration, 0, 1)
-        ref = np.where(t >= t0, a + (b - a) * (3 * s ** 2 - 2 * s ** 3), ref)
+    starts = (1.0, 5.0, 9.0, 13.0)
+    ref = smooth_steps(t, starts, (-0.4, 0.4, -0.4, 0.4, -0.4), duration)
 
     def current(peaks, ring):
         out = np.zeros(t.size)

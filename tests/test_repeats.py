@@ -8,6 +8,8 @@ import pytest
 from tlfm.analysis.ringing import zero_phase
 from tlfm.recordings import LIKE_TOLERANCE, Recording, repeats
 
+from conftest import smooth_steps
+
 DT = 0.002
 T = np.arange(0, 16, DT)
 STARTS = (1.0, 5.0, 9.0, 13.0)     # up, down, up, down
@@ -17,11 +19,7 @@ STEP = 0.4
 
 def _reference(levels=(-STEP / 2, STEP / 2, -STEP / 2, STEP / 2, -STEP / 2)):
     # smooth steps from each level to the next, one at each of STARTS
-    ref = np.full(T.size, levels[0])
-    for t0, a, b in zip(STARTS, levels, levels[1:]):
-        s = np.clip((T - t0) / DURATION, 0, 1)
-        ref = np.where(T >= t0, a + (b - a) * (3 * s ** 2 - 2 * s ** 3), ref)
-    return ref
+    return smooth_steps(T, STARTS, levels, DURATION)
 
 
 def _burst(t0, sign=1.0):
