@@ -262,71 +262,110 @@ def test_sampled_arm_sticks_and_slips_as_the_closed_form(path):
     assert np.abs(X[:, 1]).max() < 1e-3 * X[-1, 0]       # joint 2 held throughout
 
 
-def test_coulomb_impulses_minimise_the_implicit_step():
+@pytest.mark.parametrize("skewed", [False, True])
+def test_coulomb_impulses_minimise_the_implicit_step(skewed):
     """The impulses are the minimiser of the implicit friction step's convex
-    problem: compared with scipy's direct minimisation of it, and with the
-    compiled version (same patterns)."""
+    problem, min 1/2 (u - v)' W^-1 (u - v) + sum c_i (|u_i| + a_i u_i) (a = 0
+    without asymmetry): compared with scipy's direct minimisation of it, and
+    with the compiled version (same patterns).
+
+    Defects: the asymmetry applied the wrong way round (forward level
+    backward), to the wrong joint, or to the slip and not to the hold."""
     from scipy.optimize import minimize
     from tlfm.sampling import coulomb_impulses
-    for W, v, c, _ in random_friction_steps(7, 100):
-        p = coulomb_impulses(W, v, c)
+    for W, v, c, rng in random_friction_steps(7, 100):
+        a = rng.uniform(-0.9, 0.9, size=2) if skewed else np.zeros(2)
+        p = coulomb_impulses(W, v, c, skew=a if skewed else None)
         Wi = np.linalg.inv(W)
 
         def objective(u):
-            return 0.5 * (u - v) @ Wi @ (u - v) + c @ np.abs(u)
+            return 0.5 * (u - v) @ Wi @ (u - v) + c @ (np.abs(u) + a * u)
         u = v - W @ p
         best = minimize(objective, u + 1e-3, method="Nelder-Mead",
                         options=dict(xatol=1e-12, fatol=1e-15, maxiter=4000))
         assert objective(u) <= best.fun + 1e-12
-        assert np.all(np.abs(p) <= c * (1 + 1e-12) + 1e-300)
+        assert np.all(p <= c * (1 + a) * (1 + 1e-12) + 1e-300)
+        assert np.all(-p <= c * (1 - a) * (1 + 1e-12) + 1e-300)
         if _compiled.enabled():
             from tlfm._compiled.sampled import coulomb_impulses as compiled
-            q = compiled(W[0, 0], W[0, 1], W[1, 1], v[0], v[1], c[0], c[1])[:2]
+            q = compiled(W[0, 0], W[0, 1], W[1, 1], v[0], v[1], c[0], c[1], -1.0, -1.0,
+                         a[0], a[1])[:2]
             np.testing.assert_allclose(q, p, rtol=1e-9, atol=1e-12 * (np.abs(c).max()
                                                                       + 1))
 
 
-def test_a_torque_bias_is_a_torque_on_its_joint(rig_friction, path):
-    """The arm with constant joint torques b and drive torques tau moves as the
-    arm without them under tau + b, at any state: g differs by -b on the
-    joint rows and nowhere else.
+@pytest.mark.parametrize("rate", [1.2, 0.8, -0.8, -1.2])
+def test_an_asymmetric_hold_holds_more_one_way(rate):
+    """One joint (W diagonal) whose stopping impulse |v| / W is 0.8 or 1.2
+    times its limit: with an asymmetry of 0.5 it holds within 1.5 times the
+    limit forward and 0.5 times it backward, so it sticks when moving
+    forward and slips backward against half its level.  Closed form, both
+    the numpy and the compiled solver.
 
-    Defects: the bias with the wrong sign, on the wrong joint, left out of
-    one path (one state, a batch, the compiled kernel)."""
-    bias = np.array([0.2, -0.05])
-    plain = tlfm.TLFMModel(rig_friction, n_modes=2, mode_shapes="clamped-mass")
-    biased = tlfm.TLFMModel(rig_friction.replace(torque_bias1=0.2, torque_bias2=-0.05),
-                            n_modes=2, mode_shapes="clamped-mass")
-    rng = np.random.default_rng(3)
-    x = rng.normal(size=(6, 2 * plain.nq)) * 0.2
-    tau = rng.normal(size=(6, 2))
-    g = biased.mass_and_forces(x)[1] - plain.mass_and_forces(x)[1]
-    np.testing.assert_allclose(g[:, :2], -np.broadcast_to(bias, (6, 2)), rtol=1e-12)
-    np.testing.assert_allclose(g[:, 2:], 0.0, atol=1e-12)
-    np.testing.assert_allclose(biased.accelerations(x, tau), plain.accelerations(x, tau + bias),
-                               rtol=1e-11, atol=1e-12)
-    for k in range(x.shape[0]):                 # the one-state path
-        np.testing.assert_allclose(biased.accelerations(x[k], tau[k]),
-                                   plain.accelerations(x[k], tau[k] + bias),
-                                   rtol=1e-11, atol=1e-12)
-        np.testing.assert_allclose(biased.mass_and_forces(x[k])[1][:2],
-                                   plain.mass_and_forces(x[k])[1][:2] - bias, rtol=1e-12)
+    Defects: the asymmetry's sign swapped, or the hold kept symmetric."""
+    from tlfm.sampling import coulomb_impulses
+    W = np.diag([2.0, 5.0])
+    c = np.array([0.5, 0.0])
+    v = np.array([rate * c[0] * W[0, 0], 0.3])
+    a = np.array([0.5, 0.0])
+    if rate > 0:
+        expect = [v[0] / W[0, 0], 0.0]                    # stuck: the whole impulse
+    else:
+        expect = [-(1 - a[0]) * c[0], 0.0]                # slips at half the level
+    np.testing.assert_allclose(coulomb_impulses(W, v, c, skew=a), expect, rtol=1e-12)
+    if _compiled.enabled():
+        from tlfm._compiled.sampled import coulomb_impulses as compiled
+        p0, p1, stuck0, _ = compiled(W[0, 0], 0.0, W[1, 1], v[0], v[1], c[0], c[1], -1.0,
+                                     -1.0, a[0], a[1])
+        np.testing.assert_allclose([p0, p1], expect, rtol=1e-12)
+        assert stuck0 == (rate > 0)
+
+
+def test_friction_skew_scales_the_smooth_law_by_direction(rig_friction, path):
+    """The continuous model's friction with asymmetries s: f (1 + s tanh(v /
+    v_s)), so 1 + s times the Coulomb level well forward, 1 - s times it well
+    backward, and the symmetric law's slope at rest (the linearisation's
+    D_rest unchanged).
+
+    Defects: the asymmetry on the wrong joint or direction, left out of the
+    compiled kernel, or changing the law at rest."""
+    skewed = rig_friction.replace(coulomb_skew1=0.4, coulomb_skew2=-0.25)
+    model = tlfm.TLFMModel(skewed, n_modes=1)
+    plain = tlfm.TLFMModel(rig_friction, n_modes=1, mode_shapes=model.mode_shapes)
+    frictionless = tlfm.TLFMModel(rig_friction.replace(coulomb1=0.0, coulomb2=0.0), n_modes=1,
+                                  mode_shapes=model.mode_shapes)
+    nq = model.nq
+    rates = np.array([-2.0, -0.02, 0.0, 1e-4, 0.05, 2.0])
+    x = np.zeros((rates.size, 2 * nq))
+    x[:, nq] = rates
+    x[:, nq + 1] = rates
+    f = model.mass_and_forces(x)[1] - frictionless.mass_and_forces(x)[1]
+    sign = np.tanh(rates / skewed.coulomb_speed)
+    np.testing.assert_allclose(f[:, 0], 0.3 * sign * (1 + 0.4 * sign), rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(f[:, 1], 0.05 * sign * (1 - 0.25 * sign), rtol=1e-12,
+                               atol=1e-15)
+    # Well beyond v_s, the directions' levels.
+    np.testing.assert_allclose(f[[0, -1], 0], [-0.3 * 0.6, 0.3 * 1.4], rtol=1e-12)
+    np.testing.assert_allclose(f[[0, -1], 1], [-0.05 * 1.25, 0.05 * 0.75], rtol=1e-12)
+    np.testing.assert_array_equal(model.matrices.D_rest, plain.matrices.D_rest)
+    for k in range(rates.size):                   # the one-state path as the batch
+        np.testing.assert_allclose(model.mass_and_forces(x[k])[1],
+                                   model.mass_and_forces(x[k:k + 1])[1][0],
+                                   rtol=1e-13, atol=1e-15)
 
 
 @pytest.mark.parametrize("w0", [1.0, -1.0])
-def test_a_torque_bias_makes_the_friction_differ_between_directions(path, w0):
-    """The spun arm of `test_sampled_arm_sticks_and_slips_as_the_closed_form`
-    with a constant torque b on joint 1: spun in the sense of b it slips
-    against Fc - b, the other way against Fc + b (decelerating at
-    (Fc -+ b) / J), and it stops after J w0^2 / (2 (Fc -+ b)); stopped, the
-    friction holds b (b < Fc) and the joint stays stuck.
+def test_a_skewed_friction_slides_against_its_direction_s_level(path, w0):
+    """The spun arm with an asymmetry s on joint 1: spun forward it slips
+    against Fc (1 + s), backward against Fc (1 - s), and it stops after
+    J w0^2 / (2 Fc (1 +- s)), then stays stuck (no torque left to hold).
 
-    Defects: the bias left out of the sampled loops' arm, or with the wrong
-    sign (the two directions would swap), or beyond the friction's hold."""
-    Fc, b = 0.5, 0.15
-    p = SPUN.replace(coulomb1=Fc, coulomb2=0.5, torque_bias1=b)
+    Defects: the asymmetry left out of the sampled loops' arm (numpy or
+    compiled), or applied the wrong way round."""
+    Fc, s = 0.5, 0.3
+    p = SPUN.replace(coulomb1=Fc, coulomb2=0.5, coulomb_skew1=s)
     nq, J = _spun_inertia(p)
-    resisted = Fc - np.sign(w0) * b              # what the slip runs against
+    resisted = Fc * (1 + np.sign(w0) * s)
     t_stop = J * abs(w0) / resisted
     times, X = _spin(p, w0, 1.3 * t_stop)
     slipping = times < 0.95 * t_stop

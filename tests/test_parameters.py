@@ -69,7 +69,7 @@ SIGNED = ["gauge_slope1", "gauge_slope2", "torque_bias1", "torque_bias2"]
 
 def test_every_field_is_validated():
     covered = (set(POSITIVE) | set(NONNEGATIVE) | set(EFFICIENCY) | set(SIGNED)
-               | {"zeta", "zeta1", "zeta2"})
+               | {"zeta", "zeta1", "zeta2", "coulomb_skew1", "coulomb_skew2"})
     assert covered == set(TLFMParameters.field_names())
 
 
@@ -78,6 +78,17 @@ def test_every_field_is_validated():
 def test_link_damping_ratios_are_in_range_or_the_sentinel(name, value):
     with pytest.raises(ValueError, match=rf"^{name} must be"):
         TLFMParameters(**{name: value})
+
+
+@pytest.mark.parametrize("name", ["coulomb_skew1", "coulomb_skew2"])
+@pytest.mark.parametrize("value, accepted", [(-1.0, True), (1.0, True), (0.3, True),
+                                             (-1.5, False), (1.0001, False)])
+def test_friction_asymmetries_are_within_minus_one_and_one(name, value, accepted):
+    if accepted:
+        assert getattr(TLFMParameters(**{name: value}), name) == value
+    else:
+        with pytest.raises(ValueError, match=rf"^{name} must be [<>]= -?1.0, got {value}"):
+            TLFMParameters(**{name: value})
 
 
 @pytest.mark.parametrize("name", TLFMParameters.field_names())

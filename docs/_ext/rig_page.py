@@ -85,6 +85,9 @@ READINGS = (
      r"at the Coulomb level as soon as it moves (the identified readings fit a "
      r"Stribeck speed, :doc:`rig_model`)",
      None),
+    (("coulomb_skew1", "coulomb_skew2"), r"0: each joint's friction the same in "
+     r"both directions (the identified readings fit an asymmetry, :doc:`rig_model`)",
+     None),
     (("torque_bias1", "torque_bias2"), r"0: no steady torque on the joints, the "
      r"friction alike both ways (the identified readings fit one, "
      r":doc:`rig_model`)",

@@ -81,6 +81,10 @@ class ModelMatrices:
         The joints' Stribeck speeds :math:`v_{S,i}` [rad/s] (0: the sliding
         friction is at the Coulomb level as soon as the joint moves;
         `sliding_friction`).
+    friction_skew : ndarray, shape (2,)
+        The asymmetries :math:`s_i` of the joints' friction (``coulomb_skew1``,
+        ``coulomb_skew2``): the friction is :math:`1 + s_i` times its law in
+        the sense of the joint's angle, :math:`1 - s_i` times it the other way.
     torque_bias : ndarray, shape (2,)
         The constant torques on the joints :math:`\tau_{b,i}` [N m]
         (``torque_bias1``, ``torque_bias2``): :math:`g` of eq (3) carries
@@ -115,6 +119,7 @@ class ModelMatrices:
     D_rest: np.ndarray
     static_friction: np.ndarray
     stribeck_speeds: np.ndarray
+    friction_skew: np.ndarray
     torque_bias: np.ndarray
 
     @property
@@ -365,6 +370,7 @@ def assemble(params, shapes):
         alpha2_row=j_alpha,                 # alpha2 = j_alpha . q
         friction=friction, coulomb_speed=float(p.coulomb_speed), D_rest=D_rest,
         static_friction=static, stribeck_speeds=stribeck,
+        friction_skew=np.array([p.coulomb_skew1, p.coulomb_skew2]),
         torque_bias=np.array([p.torque_bias1, p.torque_bias2]))
     for value in vars(matrices).values():
         if isinstance(value, np.ndarray):
@@ -404,7 +410,10 @@ def friction_torques(m, dtheta):
               e^{-(\dot\theta_i / v_{S,i})^2},
 
     the Stribeck curve of `ModelMatrices.sliding_friction` beyond a few
-    :math:`v_s`.  It adds to :math:`g` of eq (3) on the joint rows.  Real or
+    :math:`v_s`.  A joint with an asymmetry :math:`s_i` (``friction_skew``)
+    has :math:`f_i\,(1 + s_i \tanh(\dot\theta_i / v_s))`: its levels
+    :math:`1 \pm s_i` times themselves in the two directions, and the same
+    slope at rest.  It adds to :math:`g` of eq (3) on the joint rows.  Real or
     complex rates (complex-step derivatives), any leading dimensions.
 
     Parameters
@@ -424,6 +433,8 @@ def friction_torques(m, dtheta):
         wide = m.stribeck_speeds > 0
         if wide.any():
             f = np.where(wide, smooth_sign * m.sliding_friction(dtheta), f)
+    if m.friction_skew.any():
+        f = f * (1.0 + m.friction_skew * smooth_sign)
     return f
 
 

@@ -28,7 +28,7 @@ def _short(value, limit=80):
 
 
 def check_real(name, value, *, positive=False, nonnegative=False,
-               upper=None, upper_inclusive=False):
+               upper=None, upper_inclusive=False, lower=None, lower_inclusive=False):
     """Return ``value`` as a finite float, or raise naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise TypeError(f"{name} must be a real number, got {_short(value)}")
@@ -44,6 +44,11 @@ def check_real(name, value, *, positive=False, nonnegative=False,
         if not ok:
             op = "<=" if upper_inclusive else "<"
             raise ValueError(f"{name} must be {op} {upper}, got {value!r}")
+    if lower is not None:
+        ok = value >= lower if lower_inclusive else value > lower
+        if not ok:
+            op = ">=" if lower_inclusive else ">"
+            raise ValueError(f"{name} must be {op} {lower}, got {value!r}")
     return value
 
 

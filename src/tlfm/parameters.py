@@ -119,6 +119,10 @@ FIELD_INFO = MappingProxyType({
     "coulomb2": ("N m", "joint 2 Coulomb friction torque"),
     "stiction1": ("N m", "joint 1 breakaway friction, max(stiction1, coulomb1)"),
     "stiction2": ("N m", "joint 2 breakaway friction, max(stiction2, coulomb2)"),
+    "coulomb_skew1": ("-", "joint 1 friction's asymmetry s: its friction is 1 + s "
+                      "times its level forward, 1 - s backward"),
+    "coulomb_skew2": ("-", "joint 2 friction's asymmetry s: its friction is 1 + s "
+                      "times its level forward, 1 - s backward"),
     "stribeck_speed1": ("rad/s", "joint 1 rate over which its sliding friction falls "
                         "from the breakaway to the Coulomb level (0: at once)"),
     "stribeck_speed2": ("rad/s", "joint 2 rate over which its sliding friction falls "
@@ -226,6 +230,7 @@ _NONNEGATIVE = ("Jh1", "Jh2", "mh2", "Mp", "Jp", "Beq1", "Beq2",
                 "current_lag1", "current_lag2", "stiction1", "stiction2",
                 "stribeck_speed1", "stribeck_speed2")
 _EFFICIENCIES = ("eta_g1", "eta_g2", "eta_m1", "eta_m2")
+_SKEWS = ("coulomb_skew1", "coulomb_skew2")
 _SIGNED = ("gauge_slope1", "gauge_slope2", "torque_bias1", "torque_bias2")
 
 
@@ -318,6 +323,18 @@ class TLFMParameters:
         to the Coulomb one as :math:`F_{c,i} + (F_{s,i} - F_{c,i})
         e^{-(\dot\theta_i / v_{S,i})^2}`; with 0 it is at the Coulomb level
         as soon as the joint moves.
+    coulomb_skew1, coulomb_skew2 : float
+        The asymmetry :math:`s_i` of each joint's friction [-], in [-1, 1]
+        (0 by default): the joint's whole friction law (Coulomb, breakaway
+        and Stribeck levels) is :math:`1 + s_i` times itself for a joint
+        sliding, or pushed at rest, in the sense of its angle, and
+        :math:`1 - s_i` times itself the other way.  Unlike a constant
+        torque (``torque_bias1``, ``torque_bias2``), which shifts the
+        friction's levels by the same torque whether the joint moves or
+        not, it acts only through the friction: a drive that needs more
+        current in its moves one way than the other and the same in its
+        holds.  The continuous model's friction is the smooth
+        :math:`f_i(\dot\theta_i)\,(1 + s_i \tanh(\dot\theta_i / v_s))`.
     torque_bias1, torque_bias2 : float
         A constant torque on each joint [N m], in the sense of its angle,
         any sign (0 by default): it adds to the drive's torque in eq (3),
@@ -399,6 +416,8 @@ class TLFMParameters:
     stiction2: float = 0.0
     stribeck_speed1: float = 0.0
     stribeck_speed2: float = 0.0
+    coulomb_skew1: float = 0.0
+    coulomb_skew2: float = 0.0
     torque_bias1: float = 0.0
     torque_bias2: float = 0.0
 
@@ -413,6 +432,10 @@ class TLFMParameters:
         for name in _EFFICIENCIES:
             value = check_real(name, getattr(self, name), positive=True,
                                upper=1.0, upper_inclusive=True)
+            self._set(name, value)
+        for name in _SKEWS:
+            value = check_real(name, getattr(self, name), lower=-1.0, upper=1.0,
+                               lower_inclusive=True, upper_inclusive=True)
             self._set(name, value)
         self._set("zeta", check_real("zeta", self.zeta, nonnegative=True,
                                      upper=1.0))

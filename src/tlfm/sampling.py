@@ -50,7 +50,10 @@ joint with a Stribeck speed (``stribeck_speed1``, ``stribeck_speed2``)
 slides instead against the level of its rate at the step's start,
 :math:`F_{k,i}(\dot\theta_i)` of
 `tlfm.model.ModelMatrices.sliding_friction`, which falls from
-:math:`F_{s,i}` at rest to :math:`F_{c,i}`.  A joint that ends a step
+:math:`F_{s,i}` at rest to :math:`F_{c,i}`.  A joint with an asymmetry
+:math:`a_i` (``coulomb_skew1``, ``coulomb_skew2``) has each of these levels
+:math:`1 + a_i` times itself forward and :math:`1 - a_i` times itself
+backward.  A joint that ends a step
 stuck gets its rate set to exactly 0, so that the next step sees it at rest.  With no stiction (:math:`F_{s,i} = F_{c,i}`)
 the problem is the convex one of `coulomb_impulses` with one solution.
 The half step on the positions treats the impulse as a constant force over
@@ -175,7 +178,7 @@ def rk4(f, t, x, u, params, h, steps, after_step=None):
 _PATTERNS = tuple(itertools.product((0, 1, -1), repeat=2))
 
 
-def coulomb_impulses(W, rate, limit, hold=None):
+def coulomb_impulses(W, rate, limit, hold=None, skew=None):
     r"""The joints' friction impulses of one step: the implicit friction law.
 
     Finds :math:`p` with :math:`\dot\theta^{+} = \dot\theta^{*} - W p`
@@ -194,7 +197,14 @@ def coulomb_impulses(W, rate, limit, hold=None):
     joint at rest, held by its breakaway friction) a joint may be
     consistent both stuck and slipping; the patterns are tried with the
     stuck ones first, so a joint sticks whenever the impulse that holds it
-    is within :math:`s_i`.
+    is within :math:`s_i`.  A joint with an asymmetry :math:`a_i`
+    (``skew``) has its limits :math:`1 + a_i` times themselves for a
+    positive impulse (the joint moving, or pushed at rest, forward) and
+    :math:`1 - a_i` times them for a negative one: :math:`p_i = c_i (1 +
+    a_i)` slipping forward, :math:`-c_i (1 - a_i)` backward, and
+    :math:`-s_i (1 - a_i) \le p_i \le s_i (1 + a_i)` stuck (the penalty
+    :math:`c_i |v_i|` of the convex problem becomes :math:`c_i (|v_i| + a_i
+    v_i)`, still convex).
 
     Parameters
     ----------
@@ -210,6 +220,9 @@ def coulomb_impulses(W, rate, limit, hold=None):
         :math:`s_i \ge c_i` [N m s]: the largest impulse that holds a joint
         at rest (:math:`h F_{s,i}` for a joint at rest at the step's start);
         default ``limit``.
+    skew : ndarray, shape (2,), optional
+        The asymmetries :math:`a_i \in [-1, 1]` (``coulomb_skew1``,
+        ``coulomb_skew2``); default 0.
 
     Returns
     -------
@@ -234,18 +247,27 @@ def coulomb_impulses(W, rate, limit, hold=None):
     >>> coulomb_impulses(W, np.array([0.5, 0.5]), np.array([0.1, 0.001]),
     ...                  hold=np.array([0.1, 0.01])).tolist()
     [0.05, 0.005]
+
+    Joint 2 slipping forward against 1.5 times its level:
+
+    >>> coulomb_impulses(W, np.array([0.5, 0.5]), np.array([0.1, 0.001]),
+    ...                  skew=np.array([0.0, 0.5])).tolist()
+    [0.05, 0.0015]
     """
-    return _impulses(W, rate, limit, limit if hold is None else hold)[0]
+    hold = limit if hold is None else hold
+    return _impulses(W, rate, limit, hold, np.zeros(2) if skew is None else skew)[0]
 
 
-def _impulses(W, rate, limit, hold):
+def _impulses(W, rate, limit, hold, skew):
     # coulomb_impulses, and the pattern found (0: the joint is stuck).
     best, best_pattern, best_violation = np.zeros(2), (1, 1), math.inf
+    forward, backward = 1.0 + skew, 1.0 - skew
     for pattern in _PATTERNS:
         if any(s == 0 and c == 0.0 for s, c in zip(pattern, hold)):
             continue                       # a joint without friction cannot stick
         stuck = [i for i in range(2) if pattern[i] == 0]
-        p = np.array([limit[i] * pattern[i] for i in range(2)], dtype=float)
+        p = np.array([limit[i] * (forward[i] if pattern[i] > 0 else -backward[i])
+                      if pattern[i] else 0.0 for i in range(2)])
         if stuck:
             free = [i for i in range(2) if pattern[i] != 0]
             rhs = rate[stuck] - W[np.ix_(stuck, free)] @ p[free]
@@ -257,7 +279,8 @@ def _impulses(W, rate, limit, hold):
         violation = 0.0
         for i in range(2):
             if pattern[i] == 0:
-                violation = max(violation, abs(p[i]) - hold[i])
+                violation = max(violation, p[i] - hold[i] * forward[i],
+                                -p[i] - hold[i] * backward[i])
             elif hold[i] > 0.0:
                 violation = max(violation, -pattern[i] * after[i] / W[i, i])
         if violation <= 0.0:
@@ -273,7 +296,8 @@ def coulomb_projection(model, x, h, before=None):
     See the module notes: ``x`` is the state an RK4 step of the
     frictionless arm reached; the friction of ``model`` (``coulomb1``,
     ``coulomb2``, and ``stiction1``, ``stiction2`` for a joint at rest at the
-    step's start) acts on it as the impulse `coulomb_impulses` gives, and a
+    step's start, each times :math:`1 \pm` ``coulomb_skew1``, ``coulomb_skew2``
+    by direction) acts on it as the impulse `coulomb_impulses` gives, and a
     joint that ends the step stuck is left with a rate of exactly 0.
 
     Parameters
@@ -322,7 +346,7 @@ def coulomb_projection(model, x, h, before=None):
         hold = np.where(before[nq:nq + 2] == 0.0, h * m.static_friction, limit)
     N = model.mass_matrix(x[:nq])
     Z = np.linalg.solve(N, model.input_matrix())      # N^-1 b, (nq, 2)
-    p, pattern = _impulses(Z[:2], x[nq:nq + 2], limit, hold)
+    p, pattern = _impulses(Z[:2], x[nq:nq + 2], limit, hold, m.friction_skew)
     dv = Z @ p
     out = x.copy()
     out[:nq] -= 0.5 * h * dv

@@ -25,8 +25,9 @@ __all__ = ["pack_model", "terms", "cholesky_solve", "accelerations",
 #: Entries of a model record: nq, the two index ranges of the modal
 #: coordinates, the handles of W, the stacked N_m, the rows of g and the
 #: joints' friction ``[coulomb1, coulomb2, coulomb_speed, stribeck_speed,
-#: F_s1 - coulomb1, F_s2 - coulomb2]`` (the Stribeck peak's rate and the
-#: breakaway levels' excess, `tlfm._dynamics.friction_torques`), 1 if a
+#: F_s1 - coulomb1, F_s2 - coulomb2, v_S1, v_S2, s1, s2]`` (the Stribeck
+#: peak's rate, the breakaway levels' excess, the Stribeck speeds and the
+#: asymmetries, `tlfm._dynamics.friction_torques`), 1 if a
 #: joint has friction, then the handle of the joints' constant torques
 #: ``[torque_bias1, torque_bias2]``.
 MODEL_RECORD = 11
@@ -48,7 +49,7 @@ def pack_model(pack, matrices):
                         pack.array([*m.friction, m.coulomb_speed,
                                     m.stribeck_speed,
                                     *(m.static_friction - m.friction),
-                                    *m.stribeck_speeds]),
+                                    *m.stribeck_speeds, *m.friction_skew]),
                         int(m.has_friction), pack.array(m.torque_bias)])
 
 
@@ -111,17 +112,18 @@ def terms(F, I, rec, x, N, g, w):
     if I[rec + 9]:
         # tlfm._dynamics.friction_torques on the joint rows.
         fc = vec(F, I, I[rec + 8])
-        g[0] += fc[0] * math.tanh(x[nq] / fc[2])
-        g[1] += fc[1] * math.tanh(x[nq + 1] / fc[2])
         for i in range(2):
+            v = x[nq + i]
+            sign = math.tanh(v / fc[2])
+            f = fc[i] * sign
             if fc[4 + i] != 0.0:
-                v = x[nq + i]
                 if fc[6 + i] > 0.0:        # the Stribeck speed's curve
                     r = v / fc[6 + i]
-                    g[i] += fc[4 + i] * math.tanh(v / fc[2]) * math.exp(-r * r)
+                    f += fc[4 + i] * sign * math.exp(-r * r)
                 else:
                     u = v / fc[3]
-                    g[i] += fc[4 + i] * u * math.exp(0.5 * (1.0 - u * u))
+                    f += fc[4 + i] * u * math.exp(0.5 * (1.0 - u * u))
+            g[i] += f * (1.0 + fc[8 + i] * sign)
     bias = vec(F, I, I[rec + 10])
     g[0] -= bias[0]
     g[1] -= bias[1]

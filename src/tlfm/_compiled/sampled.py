@@ -9,8 +9,9 @@ one compiled call per sample.
 
 An arm record (``tlfm.loops.bridge.arm_kernel`` writes it): the handles of
 the model's record (of the arm without friction), of the disturbance's
-record, of ``[coulomb1, coulomb2, F_s1, F_s2, v_S1, v_S2]`` (the Coulomb and
-the breakaway levels, the Stribeck speeds), then 1 if a joint has friction.
+record, of ``[coulomb1, coulomb2, F_s1, F_s2, v_S1, v_S2, s1, s2]`` (the
+Coulomb and the breakaway levels, the Stribeck speeds, the asymmetries),
+then 1 if a joint has friction.
 """
 
 from __future__ import annotations
@@ -53,13 +54,16 @@ def _arm_rhs(F, I, rec, t, x, tau0, tau1, out, w):
 
 
 @jit
-def coulomb_impulses(W00, W01, W11, v0, v1, c0, c1, s0_hold=-1.0, s1_hold=-1.0):
+def coulomb_impulses(W00, W01, W11, v0, v1, c0, c1, s0_hold=-1.0, s1_hold=-1.0,
+                     skew0=0.0, skew1=0.0):
     """`tlfm.sampling.coulomb_impulses` for the 2 x 2 block ``W`` (same
     patterns, same order, same rule); the holding limits ``s*_hold`` are
-    the Coulomb limits ``c*`` where negative (the default).  Returns the
-    impulses and, per joint, whether it ends the step stuck."""
+    the Coulomb limits ``c*`` where negative (the default), ``skew*`` the
+    asymmetries.  Returns the impulses and, per joint, whether it ends the
+    step stuck."""
     h0 = c0 if s0_hold < 0.0 else s0_hold
     h1 = c1 if s1_hold < 0.0 else s1_hold
+    f0, b0, f1, b1 = 1.0 + skew0, 1.0 - skew0, 1.0 + skew1, 1.0 - skew1
     best0 = best1 = 0.0
     stuck0 = stuck1 = False
     best_violation = np.inf
@@ -71,7 +75,8 @@ def coulomb_impulses(W00, W01, W11, v0, v1, c0, c1, s0_hold=-1.0, s1_hold=-1.0):
             s1 = 0 if b == 0 else (1 if b == 1 else -1)
             if s1 == 0 and h1 == 0.0:
                 continue
-            p0, p1 = c0 * s0, c1 * s1
+            p0 = c0 * f0 if s0 == 1 else (-c0 * b0 if s0 == -1 else 0.0)
+            p1 = c1 * f1 if s1 == 1 else (-c1 * b1 if s1 == -1 else 0.0)
             if s0 == 0 and s1 == 0:
                 det = W00 * W11 - W01 * W01
                 p0 = (W11 * v0 - W01 * v1) / det
@@ -84,11 +89,11 @@ def coulomb_impulses(W00, W01, W11, v0, v1, c0, c1, s0_hold=-1.0, s1_hold=-1.0):
             after1 = v1 - (W01 * p0 + W11 * p1)
             violation = 0.0
             if s0 == 0:
-                violation = max(violation, abs(p0) - h0)
+                violation = max(violation, p0 - h0 * f0, -p0 - h0 * b0)
             elif h0 > 0.0:
                 violation = max(violation, -s0 * after0 / W00)
             if s1 == 0:
-                violation = max(violation, abs(p1) - h1)
+                violation = max(violation, p1 - h1 * f1, -p1 - h1 * b1)
             elif h1 > 0.0:
                 violation = max(violation, -s1 * after1 / W11)
             if violation <= 0.0:
@@ -109,7 +114,7 @@ def _sliding(rate, coulomb, breakaway, speed):
 
 
 @jit
-def _coulomb(F, I, model, x, h, c0, c1, hold0, hold1, w):
+def _coulomb(F, I, model, x, h, c0, c1, hold0, hold1, skew0, skew1, w):
     # tlfm.sampling.coulomb_projection, in place, with the breakaway levels
     # hold0, hold1 for joints at rest at the step's start (the caller
     # chooses); False if N is not positive definite.
@@ -131,7 +136,8 @@ def _coulomb(F, I, model, x, h, c0, c1, hold0, hold1, w):
         return False
     # W = (N^-1 b) rows of the joints; symmetric, its (0, 1) entry from z1.
     p0, p1, stuck0, stuck1 = coulomb_impulses(z0[0], z1[0], z1[1], x[nq], x[nq + 1],
-                                              h * c0, h * c1, h * hold0, h * hold1)
+                                              h * c0, h * c1, h * hold0, h * hold1,
+                                              skew0, skew1)
     half = 0.5 * h
     for i in range(nq):
         dv = z0[i] * p0 + z1[i] * p1
@@ -162,10 +168,11 @@ def rk4(F, I, rec, t, x, target0, target1, start0, start1, lag0, lag1, h, steps,
     half = 0.5 * h
     w0, w1 = h * (1.0 / 6.0), h * (2.0 / 6.0)
     friction = I[rec + 3] != 0
-    fc0 = fc1 = fs0 = fs1 = vs0 = vs1 = 0.0
+    fc0 = fc1 = fs0 = fs1 = vs0 = vs1 = skew0 = skew1 = 0.0
     if friction:
         fc = vec(F, I, I[rec + 2])
         fc0, fc1, fs0, fs1, vs0, vs1 = fc[0], fc[1], fc[2], fc[3], fc[4], fc[5]
+        skew0, skew1 = fc[6], fc[7]
     nq = n // 2
     out[:] = x
     for i in range(steps):
@@ -200,7 +207,8 @@ def rk4(F, I, rec, t, x, target0, target1, start0, start1, lag0, lag1, h, steps,
         for j in range(n):
             out[j] = out[j] + (((w0 * k[0, j] + w1 * k[1, j]) + w1 * k[2, j])
                                + w0 * k[3, j])
-        if friction and not _coulomb(F, I, I[rec], out, h, c0, c1, hold0, hold1, w):
+        if friction and not _coulomb(F, I, I[rec], out, h, c0, c1, hold0, hold1,
+                                     skew0, skew1, w):
             return False
     return True
 

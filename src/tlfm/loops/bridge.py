@@ -341,8 +341,8 @@ def arm_kernel(model, signal):
     if dist is None:
         return None
     m = model.matrices
-    # Coulomb, breakaway, Stribeck speeds.
-    friction = np.r_[m.friction, m.static_friction, m.stribeck_speeds]
+    # Coulomb, breakaway, Stribeck speeds, asymmetries.
+    friction = np.r_[m.friction, m.static_friction, m.stribeck_speeds, m.friction_skew]
     record = pack.record([model.frictionless().pack_kernel(pack), dist,
                           pack.array(friction), int(m.has_friction)])
     kernel = ArmKernel(*pack.finish(), record)

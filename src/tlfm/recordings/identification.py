@@ -85,6 +85,7 @@ DEFAULT_BOUNDS = {
     "stribeck_speed1": (0.0, 5.0), "stribeck_speed2": (0.0, 5.0),
     "eta_g1": (0.2, 1.0), "eta_g2": (0.2, 1.0), "eta_m1": (0.2, 1.0), "eta_m2": (0.2, 1.0),
     "torque_bias1": (-2.0, 2.0), "torque_bias2": (-0.5, 0.5),
+    "coulomb_skew1": (-0.9, 0.9), "coulomb_skew2": (-0.9, 0.9),
 }
 
 #: The scale of a free field whose starting value is 0 (its unit's typical
@@ -94,7 +95,7 @@ SCALES = {"coulomb1": 1.0, "coulomb2": 0.1, "Jt1": 0.1, "Jh2": 1e-3, "Jr2": 1e-3
           "current_lag1": 1e-3, "current_lag2": 1e-3, "Beq1": 1.0, "Beq2": 0.1,
           "stiction1": 1.0, "stiction2": 0.1, "gauge_slope1": 1e-3, "gauge_slope2": 1e-3,
           "stribeck_speed1": 0.1, "stribeck_speed2": 0.1, "torque_bias1": 0.1,
-          "torque_bias2": 0.01}
+          "torque_bias2": 0.01, "coulomb_skew1": 0.1, "coulomb_skew2": 0.1}
 
 
 @dataclass(frozen=True)
