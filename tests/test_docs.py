@@ -597,11 +597,10 @@ def test_the_rig_model_page_reads_like_moves_peaks_and_their_directions():
     # peaks are set by construction: 0.75 and 0.74 A up, 0.68 and 0.69 A
     # down, with a 31 Hz ringing laid down alike in like moves.  The model's
     # run peaks at 0.64 A each way.
-    from rig_model_page import (DIRECTION_SHARE, _direction_sentence, _excess_current,
-                                _like_moves)
+    from rig_model_page import DIRECTION_SHARE, _direction_sentence, _like_moves
 
     from conftest import smooth_steps
-    from tlfm.recordings import Recording
+    from tlfm.recordings import Recording, excess_by_direction
 
     dt, duration = 0.002, 0.8
     t = np.arange(0.0, 16.0, dt)
@@ -628,12 +627,12 @@ def test_the_rig_model_page_reads_like_moves_peaks_and_their_directions():
     assert like["down"][0] == pytest.approx(0.685, abs=0.011)
     assert like["up"][1] == like["down"][1] == pytest.approx(0.64, abs=1e-12)
     assert like["spread"] == pytest.approx(0.01 / 0.75, abs=0.011 / 0.68)
-    excess = _excess_current(rig, model, 0)
+    excess = excess_by_direction(rig, model, "i_m[0]")
     # in the moves, the rig's bump less the model's: the mean of sin^2 is 1/2
     # (the ringing's mean over a move is below 0.01 / (6 * 0.8) A)
-    assert excess["up"] == pytest.approx(np.mean([0.75, 0.74]) * 0.5 - 0.32, abs=2e-3)
-    assert excess["down"] == pytest.approx(-(np.mean([0.68, 0.69]) * 0.5 - 0.32), abs=2e-3)
-    assert excess["holds"] == pytest.approx(0.0, abs=1e-12)
+    assert excess.up == pytest.approx(np.mean([0.75, 0.74]) * 0.5 - 0.32, abs=2e-3)
+    assert excess.down == pytest.approx(-(np.mean([0.68, 0.69]) * 0.5 - 0.32), abs=2e-3)
+    assert excess.holds == pytest.approx(0.0, abs=1e-12)
     unit = {"like": {"i_m[0]": like}, "excess": {"i_m[0]": excess},
             "params": tlfm.TLFMParameters.quanser_2dsfl()}
     said = _direction_sentence({"unit": unit}, "i_m[0]")
@@ -645,6 +644,7 @@ def test_the_rig_model_page_reads_like_moves_peaks_and_their_directions():
     rig = Recording(t, {"theta_ref[0]": ref, "i_m[0]": current((0.75,) * 4, 0.01)})
     like = _like_moves(rig, model, 0)
     assert abs(like["up"][0] - like["down"][0]) < DIRECTION_SHARE * like["up"][0]
-    unit = {"like": {"i_m[0]": like}, "excess": {"i_m[0]": _excess_current(rig, model, 0)},
+    unit = {"like": {"i_m[0]": like},
+            "excess": {"i_m[0]": excess_by_direction(rig, model, "i_m[0]")},
             "params": tlfm.TLFMParameters.quanser_2dsfl()}
     assert _direction_sentence({"unit": unit}, "i_m[0]") == ""

@@ -417,26 +417,6 @@ def _like_moves(rec, sim, drive):
     return out
 
 
-def _excess_current(rec, sim, drive):
-    """The mean of the rig's drive current less the model's [A], over a
-    whole run: in the drive's stage's moves up, in its moves down and in
-    the holds (from `tlfm.recordings.SETTLE_AFTER` after any move to the
-    next): ``{"up": ..., "down": ..., "holds": ...}`` (None where there
-    is no such part)."""
-    from tlfm.recordings import SETTLE_AFTER
-
-    c, t = f"i_m[{drive}]", rec.time
-    excess = rec[c] - sim[c]
-    moving = np.zeros(t.size, dtype=bool)
-    ways = {"up": np.zeros(t.size, dtype=bool), "down": np.zeros(t.size, dtype=bool)}
-    for mv in rec.moves():
-        moving |= (t >= mv.start) & (t <= mv.stop + SETTLE_AFTER)
-        if mv.stage == drive:
-            ways["up" if mv.target > mv.origin else "down"] |= (t >= mv.start) & (t <= mv.stop)
-    ways["holds"] = ~moving
-    return {k: float(excess[w].mean()) if w.any() else None for k, w in ways.items()}
-
-
 @functools.cache
 def _loop_modes(J1=(None, None)):
     """The least damped mode in `LINE_BAND` of each stage of Quanser's lumped
@@ -493,9 +473,11 @@ def _unit_section(data, unit, lqr, sheet):
                            for c in ("i_m[0]", "i_m[1]")}
     found["line"] = _current_line(runs[f"reading {unit}"])
     whole = _run(check_on["run"])
-    model = tlfm.replay(whole, lqr, params).simulated
-    found["like"] = {c: _like_moves(whole, model, int(c[-2])) for c in ("i_m[0]", "i_m[1]")}
-    found["excess"] = {c: _excess_current(whole, model, int(c[-2])) for c in ("i_m[0]", "i_m[1]")}
+    run = tlfm.replay(whole, lqr, params)
+    found["like"] = {c: _like_moves(whole, run.simulated, int(c[-2]))
+                     for c in ("i_m[0]", "i_m[1]")}
+    found["excess"] = {c: tlfm.recordings.excess_by_direction(run.measured, run.simulated, c)
+                       for c in ("i_m[0]", "i_m[1]")}
     found["free"] = tuple(reading["stderr"])
     found["params"] = params
     found["replay"] = lambda p: tlfm.replay(part, lqr, p).metrics
@@ -959,14 +941,14 @@ def _direction_sentence(off, c):
     excess = []
     for u in units:
         f, x = off[u], off[u]["excess"][c]
-        if None in x.values():
+        if None in x:
             continue
         bias = getattr(f["params"], f"torque_bias{drive}")
         ktg = drive_constants(f["params"].as_dict())[0][drive - 1]
         # A move down draws negative current: more of it is a negative excess.
-        excess.append(f"{num(x['up'] * 1e3, 2)} mA in its moves up and "
-                      f"{num(-x['down'] * 1e3, 2)} mA in its moves down on {u} (and "
-                      f"{num(x['holds'] * 1e3, 2)} mA in the positive sense in the "
+        excess.append(f"{num(x.up * 1e3, 2)} mA in its moves up and "
+                      f"{num(-x.down * 1e3, 2)} mA in its moves down on {u} (and "
+                      f"{num(x.holds * 1e3, 2)} mA in the positive sense in the "
                       f"holds; the fitted steady torque on joint {drive}, "
                       f"{num(bias, 2)} N m, is {num(abs(bias) / ktg * 1e3, 2)} mA of "
                       "its current)")

@@ -100,7 +100,8 @@ Replaying and fitting
 lumped model, `identify` fits the model's parameters to recordings,
 `spectrum` reads which modes a channel carries (measured or replayed), and
 `repeats` how alike a channel is through like moves (what of it a
-deterministic model can replay).
+deterministic model can replay), and `excess_by_direction` what a model
+lacks of a channel in the moves each way and in the holds.
 
 Examples
 --------
@@ -125,6 +126,7 @@ from .identification import (DEFAULT_BOUNDS, DEFAULT_FREE, FIT_CHANNELS, Identif
 from .replays import (SETTLE_AFTER, Replay, ReplayMetrics, hold_bands, replay,
                       replay_lumped, replay_metrics)
 from .repetition import LIKE_TOLERANCE, Repeat, repeats
+from .directions import DirectionExcess, excess_by_direction
 from .spectra import SPECTRUM_RESOLUTION, Spectrum, spectrum
 
 __all__ = [
@@ -161,6 +163,8 @@ __all__ = [
     "repeats",
     "Repeat",
     "LIKE_TOLERANCE",
+    "excess_by_direction",
+    "DirectionExcess",
     "identify",
     "Identification",
     "DEFAULT_FREE",
