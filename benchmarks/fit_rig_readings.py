@@ -3,13 +3,14 @@
 Run:  python benchmarks/fit_rig_readings.py [--unit unit-2011 unit-2026]
       [--out src/tlfm/data/readings] [--workers 2] [--max-nfev 150]
       [--free F1,F2,...] [--stribeck-starts 0.1,0.3,1.0] [--inertia-starts 1,2]
-      [--jacobian-step 0.01]
+      [--skew-starts 0.5,1] [--jacobian-step 0.01]
 
 For each unit, `tlfm.identify` fits `FREE` (friction and a steady torque
 per joint, the links' damping and rigidities, the gauges' gains and slopes,
 drive 1's inertia from each of `INERTIA_STARTS` and the tip body's from
 `light_tip_start`; a joint's breakaway left at its Coulomb level dropped,
-`without_breakaway`; about 42 minutes for the two units on a 2-core
+`without_breakaway`; the friction's asymmetries last, `fit_asymmetries`;
+about 42 minutes for the two units on a 2-core
 machine, 34 of them unit 2011's) to the first
 part of its full-state LQR run, replayed with Quanser's controller as the
 rig ran it (`tlfm.quanser_lqr_controller`, 500 Hz, its 40 Hz and 2 Hz
@@ -39,7 +40,7 @@ import numpy as np
 
 import tlfm
 from tlfm.readings import write_reading
-from tlfm.recordings.identification import JACOBIAN_STEP
+from tlfm.recordings.identification import DEFAULT_BOUNDS, JACOBIAN_STEP
 from tlfm.recordings.replays import RINGING_CUTOFF
 
 #: The fitted fields: the joints' viscous, Coulomb and breakaway friction,
@@ -114,10 +115,26 @@ from tlfm.recordings.replays import RINGING_CUTOFF
 #: The torques come out small (0.051 and -0.0018 N m; -0.022 and -0.0036 N
 #: m): what differs between the directions is mostly in the moves, not a
 #: steady load (the rig model page's findings).
+#:
+#: The joints' friction asymmetries, ``coulomb_skew1`` and ``coulomb_skew2``
+#: (`SKEWS`), are fitted in a last stage (`fit_asymmetries`), beside the
+#: rest: fitted with the rest from 0, they stay at 0 (0 +- 0.003 on both
+#: units), a local minimum of the stick-slip cost; started from what the
+#: kept fit's drive currents lack in the moves each way (`skewed_start`,
+#: `SKEW_STARTS`) they move off it.
 FREE = ("Beq1", "Beq2", "coulomb1", "coulomb2", "stiction1", "stiction2",
         "stribeck_speed1", "stribeck_speed2", "zeta1", "zeta2", "gauge_gain1",
         "gauge_gain2", "gauge_slope1", "gauge_slope2", "EI1", "EI2", "Jh1", "Jt1",
-        "torque_bias1", "torque_bias2")
+        "torque_bias1", "torque_bias2", "coulomb_skew1", "coulomb_skew2")
+
+#: The fields of the last stage (`fit_asymmetries`).
+SKEWS = ("coulomb_skew1", "coulomb_skew2")
+
+#: Where the last stage starts the friction's levels and asymmetries: these
+#: shares of the way to what the drives' currents lack in the moves each way
+#: (`skewed_start`); one fit from each, the lowest cost kept (the kept fit
+#: of the earlier stages if none is lower).
+SKEW_STARTS = (0.5, 1.0)
 
 #: Where the fit starts the rotary inertia of the body at link 1's tip
 #: (drive 2's housing), when ``Jt1`` is free [kg m^2]: a fifth of the data
@@ -221,29 +238,86 @@ def without_breakaway(params, unidentified):
     return fields
 
 
+def fit_window(fit_part, check_part, lqr, fields, initial, args, validate=True):
+    """One fit of ``fields`` on the fitted window from ``initial``, validated
+    on the other window (but if ``validate`` is false)."""
+    return tlfm.identify([(fit_part, lqr)], free=fields, params=initial,
+                         validation=[(check_part, lqr)] if validate else (),
+                         workers=args.workers, max_nfev=args.max_nfev,
+                         jacobian_step=args.jacobian_step)
+
+
+def unidentified(fit):
+    """The fields a fit gave no finite standard error (a step moved no sample)."""
+    return [f for f, e in fit.stderr.items() if not math.isfinite(e)]
+
+
+def skewed_start(rec, lqr, params, share):
+    r"""``params`` with each joint's friction moved ``share`` of the way to
+    what its drive's current lacks in the moves each way.
+
+    The model replays ``rec``; `tlfm.recordings.excess_by_direction` reads
+    the rig's current less the model's in the joint's moves up and down, as
+    torques against the motion (times the drive's torque constant, the
+    moves down's sign turned): ``up`` and ``down``.  A friction of level
+    :math:`F` and asymmetry :math:`s` resists with :math:`F (1 + s)` and
+    :math:`F (1 - s)`, so the level starts at :math:`F +
+    \text{share}\,(\text{up} + \text{down}) / 2` and the asymmetry at
+    :math:`\text{share}\,(\text{up} - \text{down}) / (2 F)` of it (within
+    the fit's bounds).  A joint without moves both ways, or whose level
+    would not stay positive, is left as it is.
+    """
+    run = tlfm.replay(rec, lqr, params=params)
+    ktg = tlfm.drives.drive_constants(params.as_dict())[0]
+    low, high = DEFAULT_BOUNDS["coulomb_skew1"]
+    changes = {}
+    for i in (1, 2):
+        e = tlfm.recordings.excess_by_direction(run.measured, run.simulated, f"i_m[{i - 1}]")
+        if e.up is None or e.down is None:
+            continue
+        up, down = e.up * ktg[i - 1], -e.down * ktg[i - 1]
+        level = getattr(params, f"coulomb{i}") + share * (up + down) / 2
+        if level <= 0.0:
+            continue
+        changes[f"coulomb{i}"] = level
+        changes[f"coulomb_skew{i}"] = min(max(share * (up - down) / (2 * level), low), high)
+    return params.replace(**changes)
+
+
+def fit_asymmetries(unit, fit_part, check_part, lqr, fit, skews, args):
+    """The last stage: the joints' friction asymmetries ``skews`` freed beside
+    the fields ``fit`` fitted, from each of ``args.skew_starts``
+    (`skewed_start` from ``fit``); the lowest cost among the fits that
+    identify every field, or ``fit`` itself if none is lower."""
+    fields = list(fit.stderr) + list(skews)
+    best = fit
+    for share in args.skew_starts:
+        trial = fit_window(fit_part, check_part, lqr, fields,
+                           skewed_start(fit_part, lqr, fit.params, share), args)
+        missing = unidentified(trial)
+        print(f"== {unit}: the asymmetries from {share:g} of the direction gap: cost "
+              f"{trial.optimizer.cost:.6g}"
+              + (f"; {', '.join(missing)} not identified: not kept" if missing else ""))
+        if not missing and trial.optimizer.cost < best.optimizer.cost:
+            best = trial
+    return best
+
+
 def fit_unit(unit, fit_part, check_part, lqr, params, free, args, label=""):
     """The fit of one unit from ``params``: the first stage, then the second
     from each of the Stribeck speeds' starts; the lowest cost among the
     fits that identify every field they free (None if none does)."""
     start = time.perf_counter()
 
-    def fit_window(fields, initial, validate=True):
-        # One fit on the fitted window, validated on the other but in the
-        # first stage.
-        return tlfm.identify([(fit_part, lqr)], free=fields, params=initial,
-                             validation=[(check_part, lqr)] if validate else (),
-                             workers=args.workers, max_nfev=args.max_nfev,
-                             jacobian_step=args.jacobian_step)
-
-    def unidentified(trial):
-        return [f for f, e in trial.stderr.items() if not math.isfinite(e)]
+    def fit(fields, initial, validate=True):
+        return fit_window(fit_part, check_part, lqr, fields, initial, args, validate)
 
     sticking = [f for f in free if f.startswith(("stiction", "stribeck_speed"))]
     if sticking:
         # First without the breakaway levels, from the start; then all of
         # FREE from there, each breakaway level starting above its fitted
         # Coulomb level (below it, it has no effect).
-        first = fit_window([f for f in free if f not in sticking], params, validate=False)
+        first = fit([f for f in free if f not in sticking], params, validate=False)
         params = first.params
         held = hold_torques(fit_part, params)
         print(f"== {unit}{label}: first stage in {time.perf_counter() - start:.0f} s; "
@@ -257,9 +331,9 @@ def fit_unit(unit, fit_part, check_part, lqr, params, free, args, label=""):
     # so it starts from each of STRIBECK_STARTS and keeps the lowest cost
     # on the fitted window.
     speeds = [f for f in free if f.startswith("stribeck_speed")]
-    fit = None
+    best = None
     for speed in args.stribeck_starts if speeds else (None,):
-        trial = fit_window(free, params.replace(**{f: speed for f in speeds}))
+        trial = fit(free, params.replace(**{f: speed for f in speeds}))
         if speeds:
             print(f"== {unit}{label}: Stribeck speeds from {speed:g} rad/s: cost "
                   f"{trial.optimizer.cost:.6g}")
@@ -277,7 +351,7 @@ def fit_unit(unit, fit_part, check_part, lqr, params, free, args, label=""):
             print(f"== {unit}{label}: {', '.join(missing)} not identified, the "
                   "breakaway level at or below the Coulomb level: without "
                   f"{', '.join(gone)} (cost {trial.optimizer.cost:.6g})")
-            trial = fit_window(fields, kept)
+            trial = fit(fields, kept)
             print(f"== {unit}{label}: fitted on without them: cost "
                   f"{trial.optimizer.cost:.6g}")
             missing = unidentified(trial)
@@ -286,9 +360,9 @@ def fit_unit(unit, fit_part, check_part, lqr, params, free, args, label=""):
             print(f"== {unit}{label}: {', '.join(missing)} not identified (a "
                   "step moved no sample): this fit is not kept")
             continue
-        if fit is None or trial.optimizer.cost < fit.optimizer.cost:
-            fit = trial
-    return fit
+        if best is None or trial.optimizer.cost < best.optimizer.cost:
+            best = trial
+    return best
 
 
 def main():
@@ -306,6 +380,9 @@ def main():
                         help="comma-separated starts of drive 1's inertia, as "
                              "multiples of the data sheet's (with Jh1 free; default "
                              + ",".join(map(str, INERTIA_STARTS)) + ")")
+    parser.add_argument("--skew-starts", default=",".join(map(str, SKEW_STARTS)),
+                        help="comma-separated starts of the friction's asymmetries, as "
+                             "shares of the direction gap (skewed_start)")
     parser.add_argument("--jacobian-step", type=float, default=JACOBIAN_STEP,
                         help="the fit's forward-difference step, relative to each "
                              "parameter's scale (tlfm.identify's jacobian_step)")
@@ -317,7 +394,7 @@ def main():
                      "starts only where it is fitted (Jh1 in --free)")
     if args.inertia_starts is None:
         args.inertia_starts = ",".join(map(str, INERTIA_STARTS))
-    for option in ("stribeck_starts", "inertia_starts"):
+    for option in ("stribeck_starts", "inertia_starts", "skew_starts"):
         text = getattr(args, option)
         try:
             values = [float(v) for v in text.split(",")]
@@ -332,6 +409,9 @@ def main():
         fitted_on, validated_on, fit_part, check_part = split(unit)
         start = time.perf_counter()
         free = args.free.split(",")
+        # The asymmetries come last (fit_asymmetries), from where the rest is fitted.
+        skews = [f for f in free if f in SKEWS]
+        free = [f for f in free if f not in SKEWS]
         params = light_tip_start(tlfm.TLFMParameters.quanser_2dsfl(), free)
         # The gauges' slopes start from the line through their readings in
         # the holds (`Recording.gauge_slopes`): from 0, the fit's first steps
@@ -356,6 +436,8 @@ def main():
         if fit is None:
             raise SystemExit(f"{unit}: no fit identified every field of --free; "
                              "nothing written")
+        if skews:
+            fit = fit_asymmetries(unit, fit_part, check_part, lqr, fit, skews, args)
         seconds = time.perf_counter() - start
         print(f"== {unit}: fit {fit_part.time[0]:.1f}-{fit_part.time[-1]:.1f} s, "
               f"validation {check_part.time[0]:.1f}-{check_part.time[-1]:.1f} s, "
