@@ -129,11 +129,14 @@ def test_initial_state_reads_equation_26(path):
 
 
 def test_failed_integration_says_so():
-    # A 5 % softer link 1 destabilises the loop (see test_controller): the
-    # integration fails, and the error says which scenario and why.
+    # A softer link 1 destabilises the loop (5 % is enough, see
+    # test_controller; 20 % diverges within 0.1 s rather than after 5 s of
+    # growing oscillation): the integration fails, and the error says which
+    # scenario and why.
     s = tlfm.paper_scenario(t_final=6.0)
-    true = s.params.replace(EI1=0.95 * s.params.EI1)
-    with pytest.raises(RuntimeError, match="integration failed: the loop diverged after"):
+    true = s.params.replace(EI1=0.8 * s.params.EI1)
+    with pytest.raises(RuntimeError, match="paper scenario integration failed: the loop "
+                                           "diverged after"):
         s.simulate(plant_params=true, step=1e-2, rtol=1e-6, atol=1e-9)
 
 

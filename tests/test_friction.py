@@ -294,6 +294,57 @@ def test_coulomb_impulses_minimise_the_implicit_step(skewed):
                                                                       + 1))
 
 
+def test_a_torque_bias_is_a_torque_on_its_joint(rig_friction, path):
+    """The arm with constant joint torques b and drive torques tau moves as the
+    arm without them under tau + b, at any state: g differs by -b on the
+    joint rows and nowhere else.
+
+    Defects: the bias with the wrong sign, on the wrong joint, left out of
+    one path (one state, a batch, the compiled kernel)."""
+    bias = np.array([0.2, -0.05])
+    plain = tlfm.TLFMModel(rig_friction, n_modes=2, mode_shapes="clamped-mass")
+    biased = tlfm.TLFMModel(rig_friction.replace(torque_bias1=0.2, torque_bias2=-0.05),
+                            n_modes=2, mode_shapes="clamped-mass")
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=(6, 2 * plain.nq)) * 0.2
+    tau = rng.normal(size=(6, 2))
+    g = biased.mass_and_forces(x)[1] - plain.mass_and_forces(x)[1]
+    np.testing.assert_allclose(g[:, :2], -np.broadcast_to(bias, (6, 2)), rtol=1e-12)
+    np.testing.assert_allclose(g[:, 2:], 0.0, atol=1e-12)
+    np.testing.assert_allclose(biased.accelerations(x, tau), plain.accelerations(x, tau + bias),
+                               rtol=1e-11, atol=1e-12)
+    for k in range(x.shape[0]):                 # the one-state path
+        np.testing.assert_allclose(biased.accelerations(x[k], tau[k]),
+                                   plain.accelerations(x[k], tau[k] + bias),
+                                   rtol=1e-11, atol=1e-12)
+        np.testing.assert_allclose(biased.mass_and_forces(x[k])[1][:2],
+                                   plain.mass_and_forces(x[k])[1][:2] - bias, rtol=1e-12)
+
+
+@pytest.mark.parametrize("w0", [1.0, -1.0])
+def test_a_torque_bias_makes_the_friction_differ_between_directions(path, w0):
+    """The spun arm of `test_sampled_arm_sticks_and_slips_as_the_closed_form`
+    with a constant torque b on joint 1: spun in the sense of b it slips
+    against Fc - b, the other way against Fc + b (decelerating at
+    (Fc -+ b) / J), and it stops after J w0^2 / (2 (Fc -+ b)); stopped, the
+    friction holds b (b < Fc) and the joint stays stuck.
+
+    Defects: the bias left out of the sampled loops' arm, or with the wrong
+    sign (the two directions would swap), or beyond the friction's hold."""
+    Fc, b = 1.0, 0.3
+    p = SPUN.replace(coulomb1=Fc, coulomb2=1.0, torque_bias1=b)
+    nq, J = _spun_inertia(p)
+    resisted = Fc - np.sign(w0) * b              # what the slip runs against
+    t_stop = J * abs(w0) / resisted
+    times, X = _spin(p, w0, 1.3 * t_stop)
+    slipping = times < 0.95 * t_stop
+    np.testing.assert_allclose(X[slipping, nq], w0 - np.sign(w0) * resisted / J * times[slipping],
+                               rtol=0, atol=1e-2 * abs(w0))
+    after = times > 1.05 * t_stop
+    assert np.abs(X[after, nq]).max() < 1e-12
+    assert X[-1, 0] == pytest.approx(np.sign(w0) * J * w0 ** 2 / (2 * resisted), rel=1e-2)
+
+
 @pytest.mark.parametrize("rate", [1.2, 0.8, -0.8, -1.2])
 def test_an_asymmetric_hold_holds_more_one_way(rate):
     """One joint (W diagonal) whose stopping impulse |v| / W is 0.8 or 1.2
@@ -362,8 +413,8 @@ def test_a_skewed_friction_slides_against_its_direction_s_level(path, w0):
 
     Defects: the asymmetry left out of the sampled loops' arm (numpy or
     compiled), or applied the wrong way round."""
-    Fc, s = 0.5, 0.3
-    p = SPUN.replace(coulomb1=Fc, coulomb2=0.5, coulomb_skew1=s)
+    Fc, s = 1.0, 0.3
+    p = SPUN.replace(coulomb1=Fc, coulomb2=1.0, coulomb_skew1=s)
     nq, J = _spun_inertia(p)
     resisted = Fc * (1 + np.sign(w0) * s)
     t_stop = J * abs(w0) / resisted
