@@ -634,9 +634,15 @@ def test_the_rig_model_page_reads_like_moves_peaks_and_their_directions():
     assert excess.down == pytest.approx(-(np.mean([0.68, 0.69]) * 0.5 - 0.32), abs=2e-3)
     assert excess.holds == pytest.approx(0.0, abs=1e-12)
     unit = {"like": {"i_m[0]": like}, "excess": {"i_m[0]": excess},
-            "params": tlfm.TLFMParameters.quanser_2dsfl()}
+            "params": tlfm.TLFMParameters.quanser_2dsfl(), "free": ()}
     said = _direction_sentence({"unit": unit}, "i_m[0]")
-    assert "the fitted steady torque on joint 1, 0 N m, is 0 mA of its current" in said
+    assert "holds; the fitted steady torque on joint 1, 0 N m, is 0 mA of its current" in said
+    # a fitted asymmetry is named with the levels it makes each way
+    unit = {**unit, "params": unit["params"].replace(coulomb1=1.0, coulomb_skew1=0.06),
+            "free": ("coulomb1", "coulomb_skew1")}
+    assert ("the fitted asymmetry of joint 1's friction, 0.060, makes it 106 % of its "
+            "level forward and 94 % backward; the fitted steady torque"
+            in _direction_sentence({"unit": unit}, "i_m[0]"))
     up, down = (f"{like[way][0]:.3f}" for way in ("up", "down"))
     assert f"on unit {up} A in the moves up and {down} A in the moves down" in said
     assert "(the model's 0.640 and 0.640 A, 0 %)" in said
@@ -646,5 +652,5 @@ def test_the_rig_model_page_reads_like_moves_peaks_and_their_directions():
     assert abs(like["up"][0] - like["down"][0]) < DIRECTION_SHARE * like["up"][0]
     unit = {"like": {"i_m[0]": like},
             "excess": {"i_m[0]": excess_by_direction(rig, model, "i_m[0]")},
-            "params": tlfm.TLFMParameters.quanser_2dsfl()}
+            "params": tlfm.TLFMParameters.quanser_2dsfl(), "free": ()}
     assert _direction_sentence({"unit": unit}, "i_m[0]") == ""

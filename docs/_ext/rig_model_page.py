@@ -838,10 +838,14 @@ def _heavier_drive(off, c):
         J = f["params"].Jh1
         mode = _loop_modes((J, None))[0]
         line = f["line"][c]["frequency"]
+        # A mode at the line's frequency replays it only if it lasts: its
+        # envelope falls to 1/e within 1 / (2 pi zeta) cycles.
         where = ("none in the band" if mode is None else
                  f"{num(mode[0], 3)} Hz damped {pct(mode[1], 2)}"
-                 + (", within a bin of the rig's line" if abs(mode[0] - line)
-                    <= LINE_RESOLUTION else ""))
+                 + (f", within a bin of the rig's line, but falling to 1/e within "
+                    f"{num(1 / (2 * math.pi * mode[1]), 2)} cycles where the rig's line "
+                    "lasts through the move" if abs(mode[0] - line) <= LINE_RESOLUTION
+                    else ""))
         said.append(f"with {u}'s fitted drive-1 inertia, {num(J / sheet, 2)} times the "
                     f"data sheet's: {where}")
     return " (" + "; ".join(said) + ")"
@@ -944,23 +948,28 @@ def _direction_sentence(off, c):
         if None in x:
             continue
         bias = getattr(f["params"], f"torque_bias{drive}")
+        skew = getattr(f["params"], f"coulomb_skew{drive}")
         ktg = drive_constants(f["params"].as_dict())[0][drive - 1]
+        fitted = (f"the fitted asymmetry of joint {drive}'s friction, {num(skew, 2)}, "
+                  f"makes it {pct(1 + skew, 2)} of its level forward and "
+                  f"{pct(1 - skew, 2)} backward; " if f"coulomb_skew{drive}" in f["free"]
+                  else "")
         # A move down draws negative current: more of it is a negative excess.
         excess.append(f"{num(x.up * 1e3, 2)} mA in its moves up and "
                       f"{num(-x.down * 1e3, 2)} mA in its moves down on {u} (and "
                       f"{num(x.holds * 1e3, 2)} mA in the positive sense in the "
-                      f"holds; the fitted steady torque on joint {drive}, "
+                      f"holds; {fitted}the fitted steady torque on joint {drive}, "
                       f"{num(bias, 2)} N m, is {num(abs(bias) / ktg * 1e3, 2)} mA of "
                       "its current)")
     return ("  The rig's peaks depend on the move's direction, the model's far less: "
             + "; ".join(said) + "."
             + (f"  Over the whole run, the rig's drive {drive} draws on average, beyond "
                "the model's current and in magnitude, " + "; ".join(excess)
-               + ": what the model lacks "
-               "differs between the directions of the moves, as a friction that "
-               "slides one way against more than the other would (a steady torque "
-               "adds the same signed current to the moves both ways, more in one "
-               "and less in the other)." if excess else ""))
+               + ".  A friction level the model lacks would show in magnitude alike "
+               "in the moves both ways; a steady torque, or a friction stronger one "
+               "way than the other, adds the same signed current to the moves both "
+               "ways, so more in magnitude one way and less the other "
+               "(`tlfm.recordings.excess_by_direction`)." if excess else ""))
 
 
 def _peak_bullet(found, c):
@@ -996,19 +1005,20 @@ def _peak_bullet(found, c):
         lines.append(f"on {u} {num(rig * 1e3, 2)} mA RMS near {num(line['frequency'], 2)} Hz "
                      f"(the fitted model's {num(model * 1e3, 2)} mA; "
                      f"{num(rig_hold * 1e3, 2)} mA in the holds)")
-    oscillation = (f"  Between {short(LINE_BAND[0])} and {short(LINE_BAND[1])} Hz, "
+    oscillation = (f"Between {short(LINE_BAND[0])} and {short(LINE_BAND[1])} Hz, "
                    f"drive {drive}'s current during stage {drive}'s moves carries "
-                   + "; ".join(lines) + "." + _line_cause(off, c) + _lock_sentence(off, c)
-                   + _repeat_sentence(off, c) + _direction_sentence(off, c))
+                   + "; ".join(lines) + "." + _line_cause(off, c))
+    # One sub-bullet per finding, so that each can be read on its own.
+    parts = [filtered, oscillation, _lock_sentence(off, c), _repeat_sentence(off, c),
+             _direction_sentence(off, c),
+             f"Quanser's controller commands drive {drive} from hub {drive}'s error, "
+             f"gauge {drive}'s filtered reading and their rates, so its peak carries "
+             f"the link's swing as well as the hub's error, and it starts from what "
+             f"the drive held before the move: where the model stops hub {drive} in "
+             "the hold before moves its peak even when the move's swing is right."]
     return (f"**Drive {drive}'s peak current.**  The fitted model's peak is "
-            + "; ".join(said) + f" (the target is {pct(PEAK_TARGET, 1)})." + filtered
-            + oscillation
-            + "  Quanser's "
-            f"controller commands drive {drive} from hub {drive}'s error, gauge "
-            f"{drive}'s filtered reading and their rates, so its peak carries the "
-            f"link's swing as well as the hub's error, and it starts from what the "
-            f"drive held before the move: where the model stops hub {drive} in the "
-            "hold before moves its peak even when the move's swing is right.")
+            + "; ".join(said) + f" (the target is {pct(PEAK_TARGET, 1)})."
+            + "".join(f"\n\n  * {p.strip()}" for p in parts if p.strip()))
 
 
 def _unexplained(data, found, coupling):
