@@ -287,20 +287,48 @@ def skewed_start(rec, lqr, params, share):
 def fit_asymmetries(unit, fit_part, check_part, lqr, fit, skews, args):
     """The last stage: the joints' friction asymmetries ``skews`` freed beside
     the fields ``fit`` fitted, from each of ``args.skew_starts``
-    (`skewed_start` from ``fit``); the lowest cost among the fits that
-    identify every field, or ``fit`` itself if none is lower."""
+    (`skewed_start` from ``fit``; a joint whose breakaway level ends at or
+    below its Coulomb level fitted on without it, as in the second stage);
+    the lowest cost among the fits that identify every field, or ``fit``
+    itself if none is lower."""
     fields = list(fit.stderr) + list(skews)
     best = fit
+
+    def fit_asymmetric(fields, initial):
+        return fit_window(fit_part, check_part, lqr, fields, initial, args)
     for share in args.skew_starts:
-        trial = fit_window(fit_part, check_part, lqr, fields,
-                           skewed_start(fit_part, lqr, fit.params, share), args)
-        missing = unidentified(trial)
-        print(f"== {unit}: the asymmetries from {share:g} of the direction gap: cost "
-              f"{trial.optimizer.cost:.6g}"
-              + (f"; {', '.join(missing)} not identified: not kept" if missing else ""))
-        if not missing and trial.optimizer.cost < best.optimizer.cost:
+        trial = fit_asymmetric(fields, skewed_start(fit_part, lqr, fit.params, share))
+        name = f"{unit} (the asymmetries from {share:g} of the direction gap)"
+        print(f"== {name}: cost {trial.optimizer.cost:.6g}")
+        trial, missing = fitted_on_without_flat_breakaway(name, fit_asymmetric, trial, fields)
+        if missing:
+            print(f"== {name}: {', '.join(missing)} not identified: not kept")
+        elif trial.optimizer.cost < best.optimizer.cost:
             best = trial
     return best
+
+
+def fitted_on_without_flat_breakaway(name, fit, trial, fields):
+    """``trial`` fitted on without the breakaway of each joint whose
+    breakaway level ended at or below its Coulomb level, while those are all
+    it left unidentified (`without_breakaway`); ``fit(fields, initial)``
+    fits.  Returns the fit and the fields it left unidentified."""
+    missing = unidentified(trial)
+    while dropped := without_breakaway(trial.params, missing):
+        # The same model without those joints' breakaway (the data sheet's),
+        # fitted on from there over the other fields: their standard errors,
+        # and a validation of the model kept.  Fitted on, the other joint's
+        # breakaway may fall to its Coulomb level in turn: then it goes too.
+        kept = trial.params.replace(**{f: 0.0 for f in dropped})
+        gone = [f for f in fields if f in dropped]
+        fields = [f for f in fields if f not in dropped]
+        print(f"== {name}: {', '.join(missing)} not identified, the breakaway level "
+              f"at or below the Coulomb level: without {', '.join(gone)} (cost "
+              f"{trial.optimizer.cost:.6g})")
+        trial = fit(fields, kept)
+        print(f"== {name}: fitted on without them: cost {trial.optimizer.cost:.6g}")
+        missing = unidentified(trial)
+    return trial, missing
 
 
 def fit_unit(unit, fit_part, check_part, lqr, params, free, args, label=""):
@@ -337,24 +365,8 @@ def fit_unit(unit, fit_part, check_part, lqr, params, free, args, label=""):
         if speeds:
             print(f"== {unit}{label}: Stribeck speeds from {speed:g} rad/s: cost "
                   f"{trial.optimizer.cost:.6g}")
-        missing = unidentified(trial)
-        fields = list(free)
-        while dropped := without_breakaway(trial.params, missing):
-            # The same model without those joints' breakaway (the data
-            # sheet's), fitted on from there over the other fields: their
-            # standard errors, and a validation of the model kept.  Fitted
-            # on, the other joint's breakaway may fall to its Coulomb level
-            # in turn: then it goes too.
-            kept = trial.params.replace(**{f: 0.0 for f in dropped})
-            gone = [f for f in fields if f in dropped]
-            fields = [f for f in fields if f not in dropped]
-            print(f"== {unit}{label}: {', '.join(missing)} not identified, the "
-                  "breakaway level at or below the Coulomb level: without "
-                  f"{', '.join(gone)} (cost {trial.optimizer.cost:.6g})")
-            trial = fit(fields, kept)
-            print(f"== {unit}{label}: fitted on without them: cost "
-                  f"{trial.optimizer.cost:.6g}")
-            missing = unidentified(trial)
+        trial, missing = fitted_on_without_flat_breakaway(f"{unit}{label}", fit, trial,
+                                                          free)
         if missing:
             # A reading gives every fitted field its uncertainty.
             print(f"== {unit}{label}: {', '.join(missing)} not identified (a "
