@@ -10,8 +10,8 @@ per joint, the links' damping and rigidities, the gauges' gains and slopes,
 drive 1's inertia from each of `INERTIA_STARTS` and the tip body's from
 `light_tip_start`; a joint's breakaway left at its Coulomb level dropped,
 `without_breakaway`; the friction's asymmetries last, `fit_asymmetries`;
-about 42 minutes for the two units on a 2-core
-machine, 34 of them unit 2011's) to the first
+about 57 minutes for the two units on a 2-core machine, 40 of them unit
+2011's) to the first
 part of its full-state LQR run, replayed with Quanser's controller as the
 rig ran it (`tlfm.quanser_lqr_controller`, 500 Hz, its 40 Hz and 2 Hz
 filters), and validates on the rest of the run, which the fit never saw:
@@ -121,7 +121,19 @@ from tlfm.recordings.replays import RINGING_CUTOFF
 #: rest: fitted with the rest from 0, they stay at 0 (0 +- 0.003 on both
 #: units), a local minimum of the stick-slip cost; started from what the
 #: kept fit's drive currents lack in the moves each way (`skewed_start`,
-#: `SKEW_STARTS`) they move off it.
+#: `SKEW_STARTS`) they move off it.  On unit 2026 the fitted window's cost
+#: falls from 0.0854 to 0.0837 (from 0.5 of the gap: 0.0838), with both
+#: joints' friction about 6 % stronger forward (0.059 +- 0.002 and 0.062 +-
+#: 0.002), the validation ratios to 0.29 0.14 0.25 0.23 0.30 0.10 and the
+#: peak currents' errors from -12.5 % and -11.9 % to -11.2 % and -11.4 %:
+#: the drives' mean currents no longer differ with the direction, their
+#: peaks still do.  On unit 2011 both starts left joint 1's breakaway at or
+#: below its Coulomb level; fitted on without it, the cost falls from
+#: 0.1070 to 0.1055 (from 0.5 of the gap; from all of it 0.1074), with
+#: joint 1's friction 19 % stronger backward (-0.186 +- 0.007) and joint
+#: 2's 1.6 % (-0.016 +- 0.001), the validation ratios to 0.27 0.42 0.27
+#: 0.43 0.41 0.28 (hub 1's from 0.40) and the peak currents' errors from
+#: -4.2 % and -17.2 % to -0.3 % and -16.8 %.
 FREE = ("Beq1", "Beq2", "coulomb1", "coulomb2", "stiction1", "stiction2",
         "stribeck_speed1", "stribeck_speed2", "zeta1", "zeta2", "gauge_gain1",
         "gauge_gain2", "gauge_slope1", "gauge_slope2", "EI1", "EI2", "Jh1", "Jt1",
