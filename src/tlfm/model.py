@@ -88,7 +88,11 @@ rates of a few :math:`v_{S,i}` (`ModelMatrices.sliding_friction`): a joint
 slides slowly against nearly its breakaway level, as geared drives do.  A
 constant torque on a joint (``torque_bias1``, ``torque_bias2``, none by
 default) adds to the drive's, :math:`b(\tau + \tau_d + \tau_b)`: with
-the friction, a joint that slides one way against more than the other.  The
+the friction, a joint that slides one way against more than the other, and
+held at rest within a band shifted by :math:`\tau_b`.  An asymmetry of a
+joint's friction (``coulomb_skew1``, ``coulomb_skew2``, none by default)
+scales its whole law by :math:`1 + s_i \tanh(\dot\theta_i / v_s)`: about
+:math:`1 \pm s_i` times itself by direction, the same slope at rest.  The
 functions below return :math:`g = h + Kq + D\dot q + b f - b\tau_b`,
 everything but :math:`N\ddot q` and the torques.
 """
