@@ -329,11 +329,10 @@ class TLFMParameters:
         and Stribeck levels) is :math:`1 + s_i` times itself for a joint
         sliding, or pushed at rest, in the sense of its angle, and
         :math:`1 - s_i` times itself the other way.  Unlike a constant
-        torque (``torque_bias1``, ``torque_bias2``), which shifts the
-        friction's levels by the same torque whether the joint moves or
-        not, it acts only through the friction: a drive that needs more
-        current in its moves one way than the other and the same in its
-        holds.  The continuous model's friction is the smooth
+        torque (``torque_bias1``, ``torque_bias2``), which acts on the arm
+        whether the friction holds the joint or not, it acts only through
+        the friction; both make a drive need more current in its moves one
+        way than the other.  The continuous model's friction is the smooth
         :math:`f_i(\dot\theta_i)\,(1 + s_i \tanh(\dot\theta_i / v_s))`.
     torque_bias1, torque_bias2 : float
         A constant torque on each joint [N m], in the sense of its angle,
