@@ -6,8 +6,8 @@ each a different one.  Read as the mean of the measured channel less the
 simulated one:
 
 * over the stage's moves up (target above origin), over its moves down,
-  and over the holds (from `SETTLE_AFTER` after any move of either stage to
-  the next one);
+  and over the run's holds (`Recording.holds`: from `SETTLE_AFTER` after
+  any move of either stage, or the run's start, to the next move);
 * a friction level too low in the model shows as a positive excess in the
   moves up and a negative one in the moves down (a move down draws negative
   current; more of it is a negative excess), and none in the holds;
@@ -41,8 +41,8 @@ class DirectionExcess(NamedTuple):
         Over the channel's stage's moves up and its moves down (None if the
         run has no such move), in the channel's unit.
     holds : float or None
-        Over the holds, from `SETTLE_AFTER` after any move to the next (None
-        if the run never holds that long).
+        Over the run's holds (`Recording.holds` with `SETTLE_AFTER`; None if
+        the run never holds that long).
 
     Examples
     --------
@@ -113,14 +113,15 @@ def excess_by_direction(measured, simulated, channel):
         raise ValueError("simulated must have the measured recording's times "
                          f"({t.size} samples from {t[0]:g} s to {t[-1]:g} s)")
     excess = measured[channel] - simulated[channel]
-    moving = np.zeros(t.size, dtype=bool)
-    ways = {"up": np.zeros(t.size, dtype=bool), "down": np.zeros(t.size, dtype=bool)}
+    ways = {way: np.zeros(t.size, dtype=bool) for way in ("up", "down", "holds")}
     for move in measured.moves():
-        moving |= (t >= move.start) & (t <= move.stop + SETTLE_AFTER)
         if move.stage == stage:
             way = "up" if move.target > move.origin else "down"
             ways[way] |= (t >= move.start) & (t <= move.stop)
-    ways["holds"] = ~moving
+    # The run's holds as `Recording.holds` bounds them (and
+    # `Recording.hold_means` samples them).
+    for a, b in measured.holds(SETTLE_AFTER):
+        ways["holds"] |= (t >= a) & (t < b)
     return DirectionExcess(**{k: float(excess[w].mean()) if w.any() else None
                               for k, w in ways.items()})
 
