@@ -281,7 +281,6 @@ def skewed_start(rec, lqr, params, share):
     """
     run = tlfm.replay(rec, lqr, params=params)
     ktg = tlfm.drives.drive_constants(params.as_dict())[0]
-    low, high = DEFAULT_BOUNDS["coulomb_skew1"]
     changes = {}
     for i in (1, 2):
         e = tlfm.recordings.excess_by_direction(run.measured, run.simulated, f"i_m[{i - 1}]")
@@ -292,6 +291,7 @@ def skewed_start(rec, lqr, params, share):
         if level <= 0.0:
             continue
         changes[f"coulomb{i}"] = level
+        low, high = DEFAULT_BOUNDS[f"coulomb_skew{i}"]
         changes[f"coulomb_skew{i}"] = min(max(share * (up - down) / (2 * level), low), high)
     return params.replace(**changes)
 

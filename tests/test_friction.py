@@ -321,6 +321,21 @@ def test_a_torque_bias_is_a_torque_on_its_joint(rig_friction, path):
                                    plain.mass_and_forces(x[k])[1][:2] - bias, rtol=1e-12)
 
 
+def _slides_to_a_stop(p, w0, resisted):
+    # The arm spun about joint 1 at w0 (_spin) decelerates at resisted / J,
+    # stops after J w0^2 / (2 resisted), then stays stuck exactly: the
+    # closed form of a body slipping against a constant friction.
+    nq, J = _spun_inertia(p)
+    t_stop = J * abs(w0) / resisted
+    times, X = _spin(p, w0, 1.3 * t_stop)
+    slipping = times < 0.95 * t_stop
+    np.testing.assert_allclose(X[slipping, nq], w0 - np.sign(w0) * resisted / J * times[slipping],
+                               rtol=0, atol=1e-2 * abs(w0))
+    after = times > 1.05 * t_stop
+    assert np.abs(X[after, nq]).max() < 1e-12
+    assert X[-1, 0] == pytest.approx(np.sign(w0) * J * w0 ** 2 / (2 * resisted), rel=1e-2)
+
+
 @pytest.mark.parametrize("w0", [1.0, -1.0])
 def test_a_torque_bias_makes_the_friction_differ_between_directions(path, w0):
     """The spun arm of `test_sampled_arm_sticks_and_slips_as_the_closed_form`
@@ -333,16 +348,7 @@ def test_a_torque_bias_makes_the_friction_differ_between_directions(path, w0):
     sign (the two directions would swap), or beyond the friction's hold."""
     Fc, b = 1.0, 0.3
     p = SPUN.replace(coulomb1=Fc, coulomb2=1.0, torque_bias1=b)
-    nq, J = _spun_inertia(p)
-    resisted = Fc - np.sign(w0) * b              # what the slip runs against
-    t_stop = J * abs(w0) / resisted
-    times, X = _spin(p, w0, 1.3 * t_stop)
-    slipping = times < 0.95 * t_stop
-    np.testing.assert_allclose(X[slipping, nq], w0 - np.sign(w0) * resisted / J * times[slipping],
-                               rtol=0, atol=1e-2 * abs(w0))
-    after = times > 1.05 * t_stop
-    assert np.abs(X[after, nq]).max() < 1e-12
-    assert X[-1, 0] == pytest.approx(np.sign(w0) * J * w0 ** 2 / (2 * resisted), rel=1e-2)
+    _slides_to_a_stop(p, w0, resisted=Fc - np.sign(w0) * b)
 
 
 @pytest.mark.parametrize("rate", [1.2, 0.8, -0.8, -1.2])
@@ -415,13 +421,4 @@ def test_a_skewed_friction_slides_against_its_direction_s_level(path, w0):
     compiled), or applied the wrong way round."""
     Fc, s = 1.0, 0.3
     p = SPUN.replace(coulomb1=Fc, coulomb2=1.0, coulomb_skew1=s)
-    nq, J = _spun_inertia(p)
-    resisted = Fc * (1 + np.sign(w0) * s)
-    t_stop = J * abs(w0) / resisted
-    times, X = _spin(p, w0, 1.3 * t_stop)
-    slipping = times < 0.95 * t_stop
-    np.testing.assert_allclose(X[slipping, nq], w0 - np.sign(w0) * resisted / J * times[slipping],
-                               rtol=0, atol=1e-2 * abs(w0))
-    after = times > 1.05 * t_stop
-    assert np.abs(X[after, nq]).max() < 1e-12
-    assert X[-1, 0] == pytest.approx(np.sign(w0) * J * w0 ** 2 / (2 * resisted), rel=1e-2)
+    _slides_to_a_stop(p, w0, resisted=Fc * (1 + np.sign(w0) * s))
