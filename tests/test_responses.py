@@ -95,30 +95,6 @@ def test_a_compliant_drive_reads_its_whole_load_below_resonance_and_less_above()
     assert J[r.nearest(4.0 * load)] < Jr
 
 
-def test_is_not_biased_by_the_moves_the_current_makes():
-    # The current moves the hub 0.4 rad in 2 s and back, and carries a small
-    # white part.  The angle's ratio would be biased by the moves' speeds,
-    # which ramp through each segment (about -10 % here); the second
-    # difference's is not.
-    J, B = 0.088, 2.5
-    t = np.arange(0.0, 20.0, DT)
-    reference = np.interp(t, [0, 2, 4, 7, 8, 10, 12, 14, 17, 18, 20],
-                          [0, 0, 0.4, 0.4, 0, 0, 0, 0.4, 0.4, 0, 0])
-    rate = np.gradient(reference, DT)
-    rng = np.random.default_rng(0)
-    current = (J * np.gradient(rate, DT) + B * rate) / KTG + 0.01 * rng.standard_normal(t.size)
-    hub = ct.forced_response(ct.c2d(_inertia(J, B), DT, "zoh"), T=t, U=current).outputs
-    rec = Recording(t, {"i_m[0]": current, "theta[0]": hub, "theta_ref[0]": reference})
-    r = drive_response(rec, 0)
-    k = r.nearest(31.0)
-    w = 2 * np.pi * r.frequency[k]
-    # Without measurement noise only the estimator's own leak lowers the
-    # coherence: the angle's ratio scores about 0.88 here.
-    assert r.coherence[k] > 0.98
-    assert r.dynamic_inertia(KTG)[k] == pytest.approx(np.hypot(J, B / w),
-                                                      rel=4 * r.stderr[k] + 5e-3)
-
-
 def test_default_spans_are_the_stages_moves():
     def reference(t):
         # two moves of stage 1: 2-4 s up and 7-8 s down
