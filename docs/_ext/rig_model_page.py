@@ -84,15 +84,6 @@ DIRECTION_SHARE = 0.05
 #: model's by more than this factor.
 LINE_EXCESS = 2.0
 
-#: A frequency below the line [Hz], above the links' own modes, at which
-#: each drive's inertia is read beside the line's (`_drive_inertias`).
-BELOW_LINE = 16.0
-
-#: The joints' friction fields a linearisation of a sliding joint drops:
-#: at rest the smooth law's slope holds the joint, where a sliding one's
-#: small motions feel only the viscous part.
-SLIDING = {"coulomb1": 0.0, "coulomb2": 0.0, "stiction1": 0.0, "stiction2": 0.0}
-
 _LABEL = {"theta[0]": "hub 1", "theta[1]": "hub 2", "gauge[0]": "gauge 1",
           "gauge[1]": "gauge 2", "i_m[0]": "current 1", "i_m[1]": "current 2"}
 
@@ -487,9 +478,6 @@ def _unit_section(data, unit, lqr, sheet):
                      for c in ("i_m[0]", "i_m[1]")}
     found["excess"] = {c: tlfm.recordings.excess_by_direction(run.measured, run.simulated, c)
                        for c in ("i_m[0]", "i_m[1]")}
-    found["inertia"] = {c: _drive_inertias(whole, int(c[-2]), params,
-                                           (found["line"][c]["frequency"], BELOW_LINE))
-                        for c in ("i_m[0]", "i_m[1]")}
     found["free"] = tuple(reading["stderr"])
     found["params"] = params
     found["replay"] = lambda p: tlfm.replay(part, lqr, p).metrics
@@ -863,74 +851,6 @@ def _heavier_drive(off, c):
     return " (" + "; ".join(said) + ")"
 
 
-def _drive_inertias(rec, drive, params, frequencies):
-    """What drive turns against at each frequency, on the rig (its current
-    and hub over its stage's moves, `tlfm.recordings.drive_response`), on
-    the fitted model and on the data sheet's (their collocated transfer
-    functions with the joints sliding, `tlfm.transfer_pair`): ``[{"frequency",
-    "rig", "coherence", "model", "sheet"}, ...]``, inertias [kg m^2]."""
-    import tlfm
-    from tlfm.drives import drive_constants
-
-    response = tlfm.recordings.drive_response(rec, drive, resolution=LINE_RESOLUTION)
-    rig = response.dynamic_inertia(drive_constants(params.as_dict())[0][drive])
-
-    def model(p, f):
-        plant = tlfm.plant(p, n_modes=2, mode_shapes="clamped-mass")
-        g = tlfm.transfer_pair(plant, joint=drive, params=SLIDING).collocated
-        w = 2 * math.pi * f
-        return float(1 / (w ** 2 * abs(g(1j * w))))
-    out = []
-    for wanted in frequencies:
-        k = response.nearest(wanted)
-        f = float(response.frequency[k])
-        out.append({"frequency": f, "rig": float(rig[k]),
-                    "coherence": float(response.coherence[k]), "model": model(params, f),
-                    "sheet": model(tlfm.TLFMParameters.quanser_2dsfl(), f)})
-    return out
-
-
-def _inertia_sentence(off, c):
-    """What the rig's drive turns against at the line and below it, against
-    the model's (a sentence)."""
-    drive = int(c[-2]) + 1
-    said, sheds = [], []
-    for u, f in off.items():
-        line, below = f["inertia"][c]
-        said.append(f"on {u} {num(line['rig'], 2)} kg m² at {num(line['frequency'], 3)} Hz "
-                    f"(coherence {num(line['coherence'], 2)}) and {num(below['rig'], 2)} "
-                    f"at {num(below['frequency'], 3)} Hz (coherence "
-                    f"{num(below['coherence'], 2)}), where the fitted model's turns as "
-                    f"{num(line['model'], 2)} and {num(below['model'], 2)} would and the "
-                    f"data sheet's as {num(line['sheet'], 2)} and {num(below['sheet'], 2)}")
-        # The rig's drive is lighter at the line than the model's, and
-        # heavier below it than at it: it sheds inertia between the two.
-        sheds.append(line["rig"] < line["model"] and below["rig"] > 1.5 * line["rig"])
-    claim = ""
-    if all(sheds):
-        claim = (": at the line the rig's drive turns lighter than the model's, and "
-                 "below it heavier than at the line.  It sheds inertia between the two "
-                 "frequencies, as a drive whose load is held through a compliance does "
-                 "above the compliance's resonance; the model's drive turns as one body "
-                 "at both")
-    loops = []
-    for u, f in off.items():
-        J = f["inertia"][c][0]["rig"]
-        mode = _loop_modes((J, None) if drive == 1 else (None, J))[drive - 1]
-        loops.append(f"with {u}'s {num(J, 2)} kg m² as its drive's inertia, "
-                     + (f"has a mode at {num(mode[0], 3)} Hz damped {pct(mode[1], 2)}"
-                        + (" (lightly damped)" if mode[1] < LIGHT_DAMPING else "")
-                        if mode is not None else
-                        f"has no mode between {short(LINE_BAND[0])} and "
-                        f"{short(LINE_BAND[1])} Hz"))
-    lumped = (f"  Quanser's lumped model of stage {drive}, closed by the same controller, "
-              + "; ".join(loops) + ".")
-    return (f"The rig's own current and hub show what its drive turns against there "
-            f"(`tlfm.recordings.drive_response`, over stage {drive}'s moves of the "
-            "whole run, each read as the inertia that would turn so): "
-            + "; ".join(said) + claim + "." + lumped)
-
-
 def _line_cause(off, c):
     """Where the rig's line rings beyond the model's, what could make it (a
     sentence; empty if nowhere)."""
@@ -956,8 +876,8 @@ def _line_cause(off, c):
     counts = quanser_encoder_counts(TLFMParameters.quanser_2dsfl())
     return (f"  On {_and(faster)} the rig's loop rings there while the "
             f"stage moves, more than {short(LINE_EXCESS)} times the model's.  "
-            "The spectra alone do not tell what the moves excite there and the "
-            f"model lacks: {loop}, and a compliance of the gears would sit inside the "
+            "What the moves excite there and the model lacks, these runs do "
+            f"not tell: {loop}, and a compliance of the gears would sit inside the "
             f"loop (the encoders count the motors' turns, {_and(f'{n:,}' for n in counts)} "
             "per joint revolution).")
 
@@ -1088,9 +1008,8 @@ def _peak_bullet(found, c):
     oscillation = (f"Between {short(LINE_BAND[0])} and {short(LINE_BAND[1])} Hz, "
                    f"drive {drive}'s current during stage {drive}'s moves carries "
                    + "; ".join(lines) + "." + _line_cause(off, c))
-    inertia = _inertia_sentence(off, c)
     # One sub-bullet per finding, so that each can be read on its own.
-    parts = [filtered, oscillation, inertia, _lock_sentence(off, c), _repeat_sentence(off, c),
+    parts = [filtered, oscillation, _lock_sentence(off, c), _repeat_sentence(off, c),
              _direction_sentence(off, c),
              f"Quanser's controller commands drive {drive} from hub {drive}'s error, "
              f"gauge {drive}'s filtered reading and their rates, so its peak carries "
