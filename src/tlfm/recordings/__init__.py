@@ -98,9 +98,8 @@ Replaying and fitting
 ---------------------
 `replay` runs a recording's loop on the model, `replay_lumped` on Quanser's
 lumped model, `identify` fits the model's parameters to recordings,
-`spectrum` reads which modes a channel carries (measured or replayed),
-`drive_response` what a drive's current turns its hub by, with the loop
-closed, `repeats` how alike a channel is through like moves (what of it a
+`spectrum` reads which modes a channel carries (measured or replayed), and
+`repeats` how alike a channel is through like moves (what of it a
 deterministic model can replay), and `excess_by_direction` what a model
 lacks of a channel in the moves each way and in the holds.
 
@@ -129,7 +128,6 @@ from .replays import (SETTLE_AFTER, Replay, ReplayMetrics, hold_bands, replay,
 from .repetition import LIKE_TOLERANCE, Repeat, repeats
 from .directions import DirectionExcess, excess_by_direction
 from .spectra import SPECTRUM_RESOLUTION, Spectrum, spectrum
-from .responses import DRIVE_RESPONSE_RESOLUTION, DriveResponse, drive_response
 
 __all__ = [
     "Recording",
@@ -162,9 +160,6 @@ __all__ = [
     "spectrum",
     "Spectrum",
     "SPECTRUM_RESOLUTION",
-    "drive_response",
-    "DriveResponse",
-    "DRIVE_RESPONSE_RESOLUTION",
     "repeats",
     "Repeat",
     "LIKE_TOLERANCE",
