@@ -654,3 +654,35 @@ def test_the_rig_model_page_reads_like_moves_peaks_and_their_directions():
             "excess": {"i_m[0]": excess_by_direction(rig, model, "i_m[0]")},
             "params": tlfm.TLFMParameters.quanser_2dsfl(), "free": ()}
     assert _direction_sentence({"unit": unit}, "i_m[0]") == ""
+
+
+def test_the_rig_model_page_says_a_lighter_drive_rings_only_where_it_does():
+    # Made-up findings: the rig's line against the model's and against the
+    # two arms with drive 1 as light as the data sheet's (`_lighter_drives`).
+    from rig_model_page import _lighter_sentence
+
+    def unit(rig, light, sheet, bare=0.0034, ratio=0.30, light_ratio=0.37):
+        def line(model):
+            return {"i_m[0]": {"moves": (rig, model)}}
+        return {"line": line(0.001), "ratios": {"i_m[0]": ratio},
+                "lighter": {"drive": {"line": line(light), "ratios": {"i_m[0]": light_ratio}},
+                            "friction": {"line": line(sheet), "ratios": {}},
+                            "sheet": {"line": line(bare), "ratios": {}}}}
+    rings = _lighter_sentence({"unit": unit(0.030, 0.0085, 0.024)}, "i_m[0]")
+    assert "on unit 8.5 mA on the reading" in rings
+    assert "and 24 mA on the data sheet's arm with the reading's joint friction, 3.4 mA" in rings
+    assert "(the rig's 30 mA, the reading's 1.0)" in rings
+    assert "the joints' slips, as the readings fit them, ring the loop of a drive" in rings
+    assert "a reading rings less than the rig" in rings
+    assert "goes from 0.30 to 0.37 on unit." in rings
+    # as loud without the friction: the slips are not named
+    bare = _lighter_sentence({"unit": unit(0.030, 0.0085, 0.024, bare=0.02)}, "i_m[0]")
+    assert "slips" not in bare and "the loop of a drive that light rings" in bare
+    # neither arm reaches half the rig's line: said so, with no cause claimed
+    quiet = _lighter_sentence({"unit": unit(0.030, 0.003, 0.003)}, "i_m[0]")
+    assert quiet.endswith("a lighter drive 1 does not ring drive 1 there.")
+    assert "slips" not in quiet
+    # one unit rings and another does not: the numbers only
+    mixed = _lighter_sentence({"a": unit(0.030, 0.0085, 0.024),
+                               "b": unit(0.030, 0.003, 0.003)}, "i_m[0]")
+    assert mixed.endswith("the reading's 1.0).")

@@ -84,6 +84,12 @@ DIRECTION_SHARE = 0.05
 #: model's by more than this factor.
 LINE_EXCESS = 2.0
 
+#: The joints' friction and steady torques as the readings fit them, which
+#: `_lighter_drives` puts on the data sheet's arm.
+JOINT_FRICTION = ("Beq1", "Beq2", "coulomb1", "coulomb2", "stiction1", "stiction2",
+                  "stribeck_speed1", "stribeck_speed2", "coulomb_skew1",
+                  "coulomb_skew2", "torque_bias1", "torque_bias2")
+
 _LABEL = {"theta[0]": "hub 1", "theta[1]": "hub 2", "gauge[0]": "gauge 1",
           "gauge[1]": "gauge 2", "i_m[0]": "current 1", "i_m[1]": "current 2"}
 
@@ -362,6 +368,29 @@ def _current_line(run):
     return out
 
 
+def _lighter_drives(part, lqr, params, lumped_rms):
+    """The drives' currents in `LINE_BAND` on two arms whose drive 1 is the
+    data sheet's (its rotor and fixture, 0.0635 kg m^2): the reading with
+    that inertia, the data sheet's arm with the reading's joint friction
+    (`JOINT_FRICTION`), and the data sheet's own arm, whose joints have only
+    viscous friction.  ``{"drive": ..., "friction": ..., "sheet": ...}``, each
+    ``{"line": `_current_line`, "ratios": {channel: RMS error / the lumped
+    model's}}`` over the validation window."""
+    import tlfm
+
+    sheet = tlfm.TLFMParameters.quanser_2dsfl()
+    arms = {"drive": params.replace(Jh1=sheet.Jh1),
+            "friction": sheet.replace(**{f: getattr(params, f) for f in JOINT_FRICTION}),
+            "sheet": sheet}
+    out = {}
+    for key, arm in arms.items():
+        run = tlfm.replay(part, lqr, arm)
+        out[key] = {"line": _current_line(run),
+                    "ratios": {c: run.metrics.errors[c]["rms"] / lumped_rms[c]
+                               for c in CHANNELS}}
+    return out
+
+
 def _locked_share(rec, drive, spans):
     """The largest share of the rig's current in `LINE_BAND` during the
     spans that a harmonic of its motor's turn explains (a least-squares fit
@@ -472,6 +501,7 @@ def _unit_section(data, unit, lqr, sheet):
     found["peak_times"] = {c: _peak_time(runs[f"reading {unit}"], c)
                            for c in ("i_m[0]", "i_m[1]")}
     found["line"] = _current_line(runs[f"reading {unit}"])
+    found["lighter"] = _lighter_drives(part, lqr, params, reading["lumped_rms"])
     whole = _run(check_on["run"])
     run = tlfm.replay(whole, lqr, params)
     found["like"] = {c: _like_moves(whole, run.simulated, int(c[-2]))
@@ -851,6 +881,42 @@ def _heavier_drive(off, c):
     return " (" + "; ".join(said) + ")"
 
 
+def _lighter_sentence(off, c):
+    """What the drives' currents carry in `LINE_BAND` with drive 1 as light as
+    the data sheet's (a sentence)."""
+    drive = int(c[-2]) + 1
+    said, rings, slips, less = [], [], [], []
+    for u, f in off.items():
+        rig, model = f["line"][c]["moves"]
+        light, sheet, bare = (f["lighter"][k]["line"][c]["moves"][1]
+                              for k in ("drive", "friction", "sheet"))
+        said.append(f"on {u} {num(light * 1e3, 2)} mA on the reading with the data "
+                    f"sheet's drive-1 inertia and {num(sheet * 1e3, 2)} mA on the data "
+                    f"sheet's arm with the reading's joint friction, {num(bare * 1e3, 2)} "
+                    f"mA without it (the rig's {num(rig * 1e3, 2)} mA, the reading's "
+                    f"{num(model * 1e3, 2)})")
+        rings.append(max(light, sheet) > rig / 2)
+        # the friction makes the difference on the same light arm
+        slips.append(sheet > 2 * bare)
+        less.append(light < rig)
+    start = (f"With drive 1 as light as the data sheet's (its rotor and fixture), "
+             f"drive {drive}'s current carries there " + "; ".join(said))
+    if not any(rings):
+        return start + f": a lighter drive 1 does not ring drive {drive} there."
+    if drive != 1 or not all(rings):
+        return start + "."
+    costs = []
+    for u, f in off.items():
+        costs.append(f"from {num(f['ratios'][c], 2)} to "
+                     f"{num(f['lighter']['drive']['ratios'][c], 2)} on {u}")
+    cause = ("the joints' slips, as the readings fit them, ring the loop of a drive that "
+             "light" if all(slips) else "the loop of a drive that light rings")
+    return (start + f": {cause}, where the readings' heavier drive 1 damps it.  With "
+            "only that inertia changed, a reading rings "
+            + ("less than" if all(less) else "as much as") + " the rig, and its "
+            "drive-1 current's RMS ratio to the lumped model's goes " + _and(costs) + ".")
+
+
 def _line_cause(off, c):
     """Where the rig's line rings beyond the model's, what could make it (a
     sentence; empty if nowhere)."""
@@ -1008,8 +1074,9 @@ def _peak_bullet(found, c):
     oscillation = (f"Between {short(LINE_BAND[0])} and {short(LINE_BAND[1])} Hz, "
                    f"drive {drive}'s current during stage {drive}'s moves carries "
                    + "; ".join(lines) + "." + _line_cause(off, c))
+    lighter = _lighter_sentence(off, c)
     # One sub-bullet per finding, so that each can be read on its own.
-    parts = [filtered, oscillation, _lock_sentence(off, c), _repeat_sentence(off, c),
+    parts = [filtered, oscillation, lighter, _lock_sentence(off, c), _repeat_sentence(off, c),
              _direction_sentence(off, c),
              f"Quanser's controller commands drive {drive} from hub {drive}'s error, "
              f"gauge {drive}'s filtered reading and their rates, so its peak carries "
