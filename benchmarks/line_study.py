@@ -29,6 +29,10 @@ tables, each a test of one explanation (about a minute):
    spring (5 % damped), closed by the same law at 500 Hz (encoder counts,
    current limits) on the whole 2011 run: the current in the band during
    stage 1's moves, and whether the law reached its limit.
+5. **A line or a broad excess.**  Each drive's current spectrum over its
+   stage's moves on the whole run (Welch, 4 Hz bins, pooled over the
+   moves), rig against the reading's replay: a line is a sharp peak, a
+   roughness of the friction a broad excess.
 """
 
 import argparse
@@ -200,6 +204,24 @@ def compliant_replay(rec, law, rotor, total, stiffness):
     return line_rms(sim, 0, own_moves(rec, 0)), hit
 
 
+def move_spectra(run, drive, resolution=4.0):
+    """Frequencies [Hz] and the rig's and model's current densities [A^2/Hz],
+    pooled over the stage's moves."""
+    segment = 2 ** math.ceil(math.log2(1.0 / (resolution * run.measured.dt)))
+    out = []
+    for rec in (run.measured, run.simulated):
+        total, count = 0.0, 0
+        for a, b in own_moves(run.measured, drive):
+            inside = (rec.time >= a) & (rec.time <= b)
+            if inside.sum() < segment:
+                continue
+            f, p = welch(rec[f"i_m[{drive}]"][inside], fs=1.0 / rec.dt, nperseg=segment,
+                         detrend="linear")
+            total, count = total + p, count + 1
+        out.append(total / count)
+    return f, out[0], out[1]
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--unit", nargs="+", choices=sorted(RUNS), default=sorted(RUNS))
@@ -251,6 +273,17 @@ def main():
                 cells.append(f"{rms * 1e3:7.1f}{'*' if hit else ' '}")
             print(f"   {total:6.3f} {rotor:6.3f} " + " ".join(cells))
     print(f"   rig: {line_rms(rec, 0, own_moves(rec, 0)) * 1e3:.1f} mA")
+
+    print("\n5. each drive's current over its stage's moves, whole runs: "
+          "rig / reading [mA per root Hz]")
+    for unit in args.unit:
+        run = tlfm.replay(RUNS[unit](), law, tlfm.TLFMParameters.quanser_2dsfl(reading=unit))
+        for d in (0, 1):
+            f, rig, model = move_spectra(run, d)
+            keep = (f >= 12) & (f <= 48)
+            print(f"   {unit} drive {d + 1}: " + " ".join(
+                f"{x:.0f}:{math.sqrt(a) * 1e3:.1f}/{math.sqrt(b) * 1e3:.1f}"
+                for x, a, b in zip(f[keep], rig[keep], model[keep])))
 
 
 if __name__ == "__main__":
