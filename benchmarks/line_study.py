@@ -47,15 +47,11 @@ import tlfm
 from tlfm.analysis.ringing import zero_phase
 from tlfm.drives import quanser_lumped_stage
 from tlfm.estimation.measurement import quanser_encoder_counts
+from tlfm.parameters import JOINT_FRICTION_FIELDS
 from tlfm.readings import quanser_reading
 
 #: The band the line is read in [Hz] (as on the rig model page).
 LINE_BAND = (25.0, 50.0)
-
-#: The joints' friction and steady torques as the readings fit them.
-JOINT_FRICTION = ("Beq1", "Beq2", "coulomb1", "coulomb2", "stiction1", "stiction2",
-                  "stribeck_speed1", "stribeck_speed2", "coulomb_skew1",
-                  "coulomb_skew2", "torque_bias1", "torque_bias2")
 
 #: The joint speeds [rad/s] the line's frequency is read at (table 1).
 SPEED_BINS = ((0.1, 0.3), (0.3, 0.7), (0.7, 1.1), (1.1, 1.6))
@@ -133,7 +129,7 @@ def lighter_drives(unit, law):
     arms = {"reading": fitted,
             "reading, data sheet's Jh1": fitted.replace(Jh1=sheet.Jh1),
             "data sheet + reading's friction":
-                sheet.replace(**{f: getattr(fitted, f) for f in JOINT_FRICTION}),
+                sheet.replace(**{f: getattr(fitted, f) for f in JOINT_FRICTION_FIELDS}),
             "data sheet": sheet}
     rows = []
     for name, arm in arms.items():

@@ -135,3 +135,20 @@ def test_non_numbers_raise_type_error(value):
 def test_numpy_scalars_are_accepted_as_floats():
     p = TLFMParameters(Mp=np.float32(0.25), L1=np.int64(1))
     assert type(p.Mp) is float and p.L1 == 1.0
+
+
+def test_joint_friction_fields_are_the_model_fields_that_act_at_a_joint():
+    # The fields' own descriptions (FIELD_INFO) name the joint they act at;
+    # JOINT_FRICTION_FIELDS must be exactly those of the arm's model, a pair
+    # per law (one per joint), none of them the drives' or the instruments'.
+    import re
+
+    from tlfm.parameters import (DRIVE_FIELDS, FIELD_INFO, JOINT_FRICTION_FIELDS,
+                                 MODEL_FIELDS, RIG_FIELDS)
+
+    at_a_joint = {f for f in MODEL_FIELDS if re.search(r"\bjoint [12]\b", FIELD_INFO[f][1])}
+    assert set(JOINT_FRICTION_FIELDS) == at_a_joint
+    assert len(set(JOINT_FRICTION_FIELDS)) == len(JOINT_FRICTION_FIELDS)
+    assert not set(JOINT_FRICTION_FIELDS) & (set(DRIVE_FIELDS) | set(RIG_FIELDS))
+    for first, second in zip(JOINT_FRICTION_FIELDS[::2], JOINT_FRICTION_FIELDS[1::2]):
+        assert (first[-1], second[-1]) == ("1", "2") and first[:-1] == second[:-1]

@@ -84,12 +84,6 @@ DIRECTION_SHARE = 0.05
 #: model's by more than this factor.
 LINE_EXCESS = 2.0
 
-#: The joints' friction and steady torques as the readings fit them, which
-#: `_lighter_drives` puts on the data sheet's arm.
-JOINT_FRICTION = ("Beq1", "Beq2", "coulomb1", "coulomb2", "stiction1", "stiction2",
-                  "stribeck_speed1", "stribeck_speed2", "coulomb_skew1",
-                  "coulomb_skew2", "torque_bias1", "torque_bias2")
-
 _LABEL = {"theta[0]": "hub 1", "theta[1]": "hub 2", "gauge[0]": "gauge 1",
           "gauge[1]": "gauge 2", "i_m[0]": "current 1", "i_m[1]": "current 2"}
 
@@ -372,15 +366,18 @@ def _lighter_drives(part, lqr, params, lumped_rms):
     """The drives' currents in `LINE_BAND` on two arms whose drive 1 is the
     data sheet's (its rotor and fixture, 0.0635 kg m^2): the reading with
     that inertia, the data sheet's arm with the reading's joint friction
-    (`JOINT_FRICTION`), and the data sheet's own arm, whose joints have only
-    viscous friction.  ``{"drive": ..., "friction": ..., "sheet": ...}``, each
+    (`tlfm.parameters.JOINT_FRICTION_FIELDS`), and the data sheet's own
+    arm, whose joints have only viscous friction.  ``{"drive": ..., "friction": ..., "sheet": ...}``, each
     ``{"line": `_current_line`, "ratios": {channel: RMS error / the lumped
     model's}}`` over the validation window."""
     import tlfm
 
+    from tlfm.parameters import JOINT_FRICTION_FIELDS
+
     sheet = tlfm.TLFMParameters.quanser_2dsfl()
     arms = {"drive": params.replace(Jh1=sheet.Jh1),
-            "friction": sheet.replace(**{f: getattr(params, f) for f in JOINT_FRICTION}),
+            "friction": sheet.replace(**{f: getattr(params, f)
+                                         for f in JOINT_FRICTION_FIELDS}),
             "sheet": sheet}
     out = {}
     for key, arm in arms.items():

@@ -18,7 +18,8 @@ from ._validation import check_choice, check_parameter_names, check_real
 from .readings import READINGS, quanser_reading
 
 __all__ = ["TLFMParameters", "TABLE2", "QUANSER_2DSFL", "QUANSER_STIFFNESS",
-           "FIELD_INFO", "MODEL_FIELDS", "DRIVE_FIELDS", "RIG_FIELDS", "PERTURBATION_RANGES",
+           "FIELD_INFO", "MODEL_FIELDS", "DRIVE_FIELDS", "RIG_FIELDS", "JOINT_FRICTION_FIELDS",
+           "PERTURBATION_RANGES",
            "DEFAULT_COULOMB_SPEED", "SAME_AS_ZETA", "check_parameter_names"]
 
 #: Table 2 of the paper, entry by entry, in SI units (kg, m, kg m^2, N m/rad,
@@ -171,6 +172,13 @@ DRIVE_FIELDS = ("Km1", "Km2", "Kt1", "Kt2", "Kg1", "Kg2", "Rm1", "Rm2",
 #: (`tlfm.rig_loop`).
 RIG_FIELDS = ("current_lag1", "current_lag2", "gauge_gain1", "gauge_gain2",
               "gauge_slope1", "gauge_slope2")
+
+#: The joints' friction and steady torques: each joint's viscous friction,
+#: Coulomb and breakaway levels, Stribeck speed, direction asymmetry and
+#: steady torque (what a rig's reading fits of its joints, beside the arm).
+JOINT_FRICTION_FIELDS = ("Beq1", "Beq2", "coulomb1", "coulomb2", "stiction1", "stiction2",
+                         "stribeck_speed1", "stribeck_speed2", "coulomb_skew1",
+                         "coulomb_skew2", "torque_bias1", "torque_bias2")
 
 #: The fields that define the arm's dynamics (every field but the drives' and
 #: the rig instruments').
