@@ -362,30 +362,26 @@ def _current_line(run):
     return out
 
 
-def _lighter_drives(part, lqr, params, lumped_rms):
-    """The drives' currents in `LINE_BAND` on two arms whose drive 1 is the
+def _lighter_drives(part, lqr, params, sheet, sheet_run, lumped_rms):
+    """The drives' currents in `LINE_BAND` on three arms whose drive 1 is the
     data sheet's (its rotor and fixture, 0.0635 kg m^2): the reading with
-    that inertia, the data sheet's arm with the reading's joint friction
-    (`tlfm.parameters.JOINT_FRICTION_FIELDS`), and the data sheet's own
-    arm, whose joints have only viscous friction.  ``{"drive": ..., "friction": ..., "sheet": ...}``, each
-    ``{"line": `_current_line`, "ratios": {channel: RMS error / the lumped
-    model's}}`` over the validation window."""
+    that inertia, the data sheet's arm ``sheet`` with the reading's joint
+    friction (`tlfm.parameters.JOINT_FRICTION_FIELDS`), and the data sheet's
+    own arm, whose joints have only viscous friction (``sheet_run``, its
+    replay of ``part``).  ``{"drive": ..., "friction": ..., "sheet": ...}``,
+    each ``{"line": `_current_line`, "ratios": {channel: RMS error / the
+    lumped model's}}`` over the validation window."""
     import tlfm
-
     from tlfm.parameters import JOINT_FRICTION_FIELDS
 
-    sheet = tlfm.TLFMParameters.quanser_2dsfl()
-    arms = {"drive": params.replace(Jh1=sheet.Jh1),
-            "friction": sheet.replace(**{f: getattr(params, f)
-                                         for f in JOINT_FRICTION_FIELDS}),
-            "sheet": sheet}
-    out = {}
-    for key, arm in arms.items():
-        run = tlfm.replay(part, lqr, arm)
-        out[key] = {"line": _current_line(run),
-                    "ratios": {c: run.metrics.errors[c]["rms"] / lumped_rms[c]
-                               for c in CHANNELS}}
-    return out
+    runs = {"drive": tlfm.replay(part, lqr, params.replace(Jh1=sheet.Jh1)),
+            "friction": tlfm.replay(part, lqr, sheet.replace(
+                **{f: getattr(params, f) for f in JOINT_FRICTION_FIELDS})),
+            "sheet": sheet_run}
+    return {key: {"line": _current_line(run),
+                  "ratios": {c: run.metrics.errors[c]["rms"] / lumped_rms[c]
+                             for c in CHANNELS}}
+            for key, run in runs.items()}
 
 
 def _locked_share(rec, drive, spans):
@@ -498,7 +494,8 @@ def _unit_section(data, unit, lqr, sheet):
     found["peak_times"] = {c: _peak_time(runs[f"reading {unit}"], c)
                            for c in ("i_m[0]", "i_m[1]")}
     found["line"] = _current_line(runs[f"reading {unit}"])
-    found["lighter"] = _lighter_drives(part, lqr, params, reading["lumped_rms"])
+    found["lighter"] = _lighter_drives(part, lqr, params, sheet, runs["data sheet"],
+                                       reading["lumped_rms"])
     whole = _run(check_on["run"])
     run = tlfm.replay(whole, lqr, params)
     found["like"] = {c: _like_moves(whole, run.simulated, int(c[-2]))
