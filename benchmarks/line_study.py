@@ -45,7 +45,7 @@ from scipy.signal import csd, welch
 
 import tlfm
 from tlfm.analysis.ringing import zero_phase
-from tlfm.drives import quanser_lumped_stage
+from tlfm.drives import QUANSER_CURRENT_LIMIT, quanser_lumped_stage
 from tlfm.estimation.measurement import quanser_encoder_counts
 from tlfm.parameters import JOINT_FRICTION_FIELDS
 from tlfm.readings import quanser_reading
@@ -172,7 +172,7 @@ def compliant_replay(rec, law, rotor, total, stiffness):
     A1, B1 = np.asarray(one.A), np.asarray(one.B)[:, 0]
     A2, B2 = np.asarray(two.A), np.asarray(two.B)[:, 0]
     quantum = 2 * np.pi / np.array(quanser_encoder_counts(tlfm.TLFMParameters.quanser_2dsfl()))
-    limits = (0.94, 1.2)
+    limits = QUANSER_CURRENT_LIMIT
     on = rec.gauge_on
     x1 = np.zeros(6)
     x1[:2] = rec["theta[0]"][0]
