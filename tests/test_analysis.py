@@ -100,7 +100,12 @@ def fem_frequencies(p, hubs):
 # ----------------------------------------------------------------------
 # Operating points
 # ----------------------------------------------------------------------
-@pytest.mark.parametrize("theta, tau_d", [((0.0, 0.0), (0.0, 0.0)),
+# At the origin with no disturbance the operating point is the zero vector,
+# where MINPACK's hybrid method (python-control's default) cannot meet its
+# step test, relative to the root's norm: it steps to NaN with scipy >= 1.17.
+# So the search is held against a disturbed origin; the undisturbed one is
+# closed-form (`test_operating_point_at_rest_is_the_origin`).
+@pytest.mark.parametrize("theta, tau_d", [((0.0, 0.0), (0.2, -0.1)),
                                           ((0.3, 0.5), (0.1, -0.05)),
                                           ((-2.0, 2.5), (-0.4, 0.3))])
 def test_operating_point_matches_find_operating_point(arm, theta, tau_d):
@@ -123,6 +128,15 @@ def test_operating_point_matches_find_operating_point(arm, theta, tau_d):
     np.testing.assert_array_equal(op.states[2:], 0.0)
     np.testing.assert_allclose(arm.dynamics(0.0, op.states, op.inputs), 0.0, atol=1e-12)
     np.testing.assert_allclose(op.outputs, arm.output(0.0, op.states, op.inputs))
+
+
+def test_operating_point_at_rest_is_the_origin(arm):
+    # A planar arm without gravity, straight links, no torque: every state
+    # and input 0, and the dynamics vanish there exactly.
+    op = tlfm.operating_point(arm)
+    np.testing.assert_array_equal(op.states, 0.0)
+    np.testing.assert_array_equal(op.inputs, 0.0)
+    np.testing.assert_array_equal(arm.dynamics(0.0, op.states, op.inputs), 0.0)
 
 
 def test_operating_point_rejects_bad_arguments(arm):
