@@ -46,6 +46,25 @@ def test_a_transient_that_repeats_exactly_scores_one_and_keeps_its_peaks():
     assert found[1].peaks == pytest.approx((-2 * top, -2 * top), rel=1e-12)
 
 
+def test_opposite_moves_pair_each_way_and_an_odd_response_scores_minus_one():
+    # up moves ring one way, down moves the other way and twice as hard: a
+    # response odd in the move's direction, scaled
+    current = sum(_burst(t0, 1.0 if k % 2 == 0 else -2.0) for k, t0 in enumerate(STARTS))
+    found = repeats(_recording(current), "i_m[0]", pairs="opposite")
+    # every up move with every down move, in time order of the pairs
+    assert [(r.first.start, r.second.start) for r in found] == [
+        (1.0, 5.0), (1.0, 13.0), (5.0, 9.0), (9.0, 13.0)]
+    for r in found:
+        assert r.correlation == pytest.approx(-1.0, abs=1e-12)
+    top = _burst(1.0)[np.argmax(np.abs(_burst(1.0)))]
+    assert found[0].peaks == pytest.approx((top, -2 * top), rel=1e-12)
+    assert found[2].peaks == pytest.approx((-2 * top, top), rel=1e-12)
+    # a response alike both ways scores +1 on the same pairs
+    alike = sum(_burst(t0) for t0 in STARTS)
+    assert [r.correlation for r in repeats(_recording(alike), "i_m[0]", pairs="opposite")] \
+        == pytest.approx([1.0] * 4, abs=1e-12)
+
+
 def test_stretches_are_aligned_at_the_moves_starts():
     # the second up move's burst a sample late: a 31 Hz line's phase moves
     # by 2 pi 31 DT, and the correlation falls to the cosine of that
@@ -110,6 +129,7 @@ def test_moves_unlike_by_more_than_the_tolerance_are_not_paired():
     ({"span": 0.0}, ValueError, "span must be positive"),
     ({"band": (30.0, 300.0)}, ValueError, "band must lie"),
     ({"recording": "run.mat"}, TypeError, "recording must be a Recording"),
+    ({"pairs": "alike"}, ValueError, "pairs must be 'like' or 'opposite', got 'alike'"),
 ])
 def test_bad_arguments_are_refused_by_name(kwargs, error, match):
     args = {"recording": _recording(_burst(1.0)), "channel": "i_m[0]"} | kwargs

@@ -19,6 +19,11 @@ channel, aligned at the moves' starts:
 Given a ``band``, the correlation is read of the channel band-passed there
 (`tlfm.analysis.ringing.zero_phase`), so that a fast oscillation is judged
 apart from the move's slow swing, which repeats anyway.
+
+With ``pairs="opposite"`` it pairs instead each two *opposite* moves (one
+from where the other ends to where it starts): a response odd in the move's
+direction, as a linear loop's or a friction's is, scores -1 there, one
+alike both ways +1, and one unrelated to the move near 0.
 """
 
 from __future__ import annotations
@@ -43,7 +48,7 @@ _FEWEST = 16
 
 
 class Repeat(NamedTuple):
-    """Two like moves of a stage, and how alike a channel is through them.
+    """Two like (or opposite) moves of a stage, and how alike a channel is through them.
 
     Parameters
     ----------
@@ -80,6 +85,13 @@ def _alike(a, b):
             and abs(a.target - b.target) <= LIKE_TOLERANCE * step)
 
 
+def _opposite(a, b):
+    return _alike(a, b._replace(origin=b.target, target=b.origin))
+
+
+_PAIRS = {"like": _alike, "opposite": _opposite}
+
+
 def _correlation(u, v):
     u, v = u - u.mean(), v - v.mean()
     norm = math.sqrt(float(np.dot(u, u)) * float(np.dot(v, v)))
@@ -90,7 +102,7 @@ def _peak(x):
     return float(x[int(np.argmax(np.abs(x)))])
 
 
-def repeats(recording, channel, *, band=None, span=None):
+def repeats(recording, channel, *, band=None, span=None, pairs="like"):
     """Each pair of like moves of a stage, and how alike a channel is through them.
 
     Parameters
@@ -106,13 +118,16 @@ def repeats(recording, channel, *, band=None, span=None):
     span : float, optional
         How long after each move's start to compare [s]; the shorter of the
         two moves if None.  A stretch is cut at the recording's end.
+    pairs : {"like", "opposite"}, default "like"
+        Which moves to pair: like ones, or opposite ones (the second from
+        the first's target to its origin, within `LIKE_TOLERANCE`).
 
     Returns
     -------
     tuple of Repeat
         One per pair of like moves (same stage, origins and targets within
-        `LIKE_TOLERANCE` of the step), in time order of the pairs' moves;
-        empty if no move has a like one.
+        `LIKE_TOLERANCE` of the step), or of opposite ones, in time order
+        of the pairs' moves; empty if there is none.
 
     Raises
     ------
@@ -120,8 +135,9 @@ def repeats(recording, channel, *, band=None, span=None):
         If ``recording`` is not a `Recording`.
     ValueError
         If ``channel`` is not in the recording, the recording is not
-        uniformly sampled, ``band`` is outside ``[0, Nyquist)`` or ``span``
-        is not positive, or a pair's stretches hold fewer than 16 samples.
+        uniformly sampled, ``band`` is outside ``[0, Nyquist)``, ``span``
+        is not positive or ``pairs`` is neither, or a pair's stretches hold
+        fewer than 16 samples.
 
     Examples
     --------
@@ -138,6 +154,16 @@ def repeats(recording, channel, *, band=None, span=None):
     >>> line, = [r for r in repeats(rec, "i_m[0]", band=(25, 50)) if r.first.stage == 0]
     >>> round(line.correlation, 2), [round(p, 3) for p in line.peaks]
     (0.93, [0.601, 0.581])
+
+    Its moves back, from +25 to -25 degrees at 10 s, are opposite to those:
+    the hub mirrors them, and the line comes back with its sign changed:
+
+    >>> back = [r for r in repeats(rec, "theta[0]", pairs="opposite") if r.first.stage == 0]
+    >>> [(r.first.start, r.second.start, round(r.correlation, 3)) for r in back]
+    [(5.0, 10.0, -1.0), (10.0, 15.0, -1.0)]
+    >>> [round(r.correlation, 2) for r in repeats(rec, "i_m[0]", band=(25, 50),
+    ...                                           pairs="opposite") if r.first.stage == 0]
+    [-0.78, -0.78]
     """
     if not isinstance(recording, Recording):
         raise TypeError(f"recording must be a Recording, got "
@@ -151,6 +177,9 @@ def repeats(recording, channel, *, band=None, span=None):
         span = check_real("span", span)
         if not span > 0:
             raise ValueError(f"span must be positive, got {span!r}")
+    if pairs not in _PAIRS:
+        raise ValueError(f"pairs must be 'like' or 'opposite', got {pairs!r}")
+    paired = _PAIRS[pairs]
     raw = recording[channel]
     read = raw if band is None else zero_phase(raw, recording.dt, band)
     time, dt = recording.time, recording.dt
@@ -158,7 +187,7 @@ def repeats(recording, channel, *, band=None, span=None):
     found = []
     for i, a in enumerate(moves):
         for b in moves[i + 1:]:
-            if not _alike(a, b):
+            if not paired(a, b):
                 continue
             length = span if span is not None else min(a.stop - a.start, b.stop - b.start)
             ka, kb = (int(np.searchsorted(time, m.start - dt / 2)) for m in (a, b))
