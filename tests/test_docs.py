@@ -597,7 +597,7 @@ def test_the_rig_model_page_reads_like_moves_peaks_and_their_directions():
     # peaks are set by construction: 0.75 and 0.74 A up, 0.68 and 0.69 A
     # down, with a 31 Hz ringing laid down alike in like moves.  The model's
     # run peaks at 0.64 A each way.
-    from rig_model_page import DIRECTION_SHARE, _direction_sentence, _like_moves
+    from rig_model_page import DIRECTION_SHARE, _direction_sentence, _like_moves, _repeat_sentence
 
     from conftest import smooth_steps
     from tlfm.recordings import Recording, excess_by_direction
@@ -620,8 +620,19 @@ def test_the_rig_model_page_reads_like_moves_peaks_and_their_directions():
     model = Recording(t, {"theta_ref[0]": ref, "i_m[0]": current((0.64,) * 4, 0.0)})
     like = _like_moves(rig, model, 0)
     # each pair's line, band-passed, is the same ringing: it repeats (but for
-    # what the two bumps, of unlike sizes, leak into the band)
+    # what the two bumps, of unlike sizes, leak into the band); the moves
+    # down ring it with its sign changed
     assert like["line"] == pytest.approx([1.0, 1.0], abs=1e-4)
+    assert like["opposite"] == pytest.approx([-1.0] * 4, abs=1e-4)
+    said = _repeat_sentence({"unit": {"like": {"i_m[0]": like}}}, "i_m[0]")
+    assert re.search(r"Between opposite moves \(the same move back\) it correlates at "
+                     r"-1\.0+ on unit, changing sign: odd in the move's direction",
+                     said.replace("−", "-"))
+    # a line alike both ways, or of no sign: said so, not called odd
+    for values, way in (([0.9, 0.8], "keeping its sign"), ([-0.6, 0.1], "no sign of its own")):
+        said = _repeat_sentence({"unit": {"like": {"i_m[0]": {**like, "opposite": values}}}},
+                                "i_m[0]")
+        assert way in said and "odd" not in said
     # the peaks, within the ringing's share of them (at most 0.01 A)
     assert like["up"][0] == pytest.approx(0.745, abs=0.011)
     assert like["down"][0] == pytest.approx(0.685, abs=0.011)

@@ -411,10 +411,11 @@ def _like_moves(rec, sim, drive):
     same move from the same origin to the same target) over a whole run, the
     rig's ``rec`` and the model's ``sim`` of it: ``{"line": correlations of
     the rig's line in `LINE_BAND`, "noise": what independent noises in that
-    band score over the shortest move, 1/sqrt(2 B T), "spread": the largest
-    difference of the rig's raw peaks of like moves (share of the larger),
-    "up" and "down": (rig, model) mean peak [A] of the moves each way}``, or
-    None without like moves."""
+    band score over the shortest move, 1/sqrt(2 B T), "opposite": the rig's
+    line's correlations between opposite moves (the same move back),
+    "spread": the largest difference of the rig's raw peaks of like moves
+    (share of the larger), "up" and "down": (rig, model) mean peak [A] of the
+    moves each way}``, or None without like moves."""
     from tlfm.recordings import repeats
 
     c = f"i_m[{drive}]"
@@ -429,6 +430,8 @@ def _like_moves(rec, sim, drive):
                          f"rig's {len(rig)}: not the same references")
     shortest = min(r.first.stop - r.first.start for r in rig)
     out = {"line": [r.correlation for r in own(repeats(rec, c, band=LINE_BAND))],
+           "opposite": [r.correlation for r in own(repeats(rec, c, band=LINE_BAND,
+                                                           pairs="opposite"))],
            "noise": 1 / math.sqrt(2 * (LINE_BAND[1] - LINE_BAND[0]) * shortest),
            "spread": max(abs(abs(a) - abs(b)) / max(abs(a), abs(b))
                          for r in rig for a, b in [r.peaks])}
@@ -975,8 +978,35 @@ def _repeat_sentence(off, c):
             "over a move"
             + (": it is the loop's deterministic answer to the move, not noise, and a "
                "model with the rig's loop dynamics there would replay it" if alike else "")
-            + f".  The rig's raw peaks repeat as well: like moves' peaks differ by at "
+            + "." + _opposite_clause(like)
+            + f"  The rig's raw peaks repeat as well: like moves' peaks differ by at "
             f"most {spread}, against the target's {pct(PEAK_TARGET, 1)}.")
+
+
+def _opposite_clause(like):
+    """How the rig's line correlates between opposite moves, per unit (a
+    sentence; empty without opposite moves): a sign is claimed only where
+    every pair's correlation lies beyond three times the noise's."""
+    said = []
+    for u, x in like.items():
+        values, noise = x["opposite"], x["noise"]
+        if not values:
+            continue
+        lo, hi = min(values), max(values)
+        at = (f"at {num(lo, 2)}" if round(lo, 2) == round(hi, 2)
+              else f"from {num(lo, 2)} to {num(hi, 2)}")
+        if hi < -3 * noise:
+            way = ("changing sign: odd in the move's direction, as a linear loop's answer "
+                   "or a friction's is")
+        elif lo > 3 * noise:
+            way = "keeping its sign: alike both ways"
+        else:
+            way = "with no sign of its own"
+        said.append(f"{at} on {u}, {way}")
+    if not said:
+        return ""
+    return ("  Between opposite moves (the same move back) it correlates "
+            + "; and ".join(said) + ".")
 
 
 def _direction_sentence(off, c):
