@@ -4,13 +4,13 @@ Run:  python benchmarks/line_study.py [--unit unit-2011 unit-2026]
 
 During a stage's moves both rigs' drive currents carry a line near 31-36 Hz
 (18-30 mA RMS) that the fitted readings do not replay (about 1 mA); it is
-why their raw peak currents miss the issue's 10 %.  This study prints four
-tables, each a test of one explanation (about a minute):
+why their raw peak currents miss the issue's 10 %.  This study prints seven
+tables, each a test of one explanation (about two minutes):
 
-1. **Resonance or ripple.**  The line's frequency in quarter-second windows
-   through each of the stage's moves, beside the joint's speed there: a
-   ripple tied to the motor's angle would follow the speed; a mode keeps
-   its frequency.
+1. **Resonance or ripple.**  The line's frequency and level in
+   quarter-second windows through each of the stage's moves, beside the
+   joint's speed there: a ripple tied to the motor's angle would follow the
+   speed; a mode keeps its frequency.
 2. **What the current is, in the band.**  The ratio of the hub's spectrum
    to the measured current's (H1 on the hub's second difference, pooled over
    the stage's moves, divided by that difference's response), against
@@ -33,6 +33,21 @@ tables, each a test of one explanation (about a minute):
    stage's moves on the whole run (Welch, 4 Hz bins, pooled over the
    moves), rig against the reading's replay: a line is a sharp peak, a
    roughness of the friction a broad excess.
+6. **A compliant gear, with the joint's slips.**  Table 4's stages with
+   unit 2011's joint-1 friction (Coulomb, breakaway, Stribeck, skew, viscous
+   damping and torque bias) on the rotor, by the package's implicit friction
+   law at four substeps a sample: the current in the band in stage 1's
+   moves and out of them, and its correlation with the rig's in the moves.
+   The rig's line lives in the moves (3.5 times its level out of them) and
+   repeats from one like move to the next; a loop mode rung by the slips
+   would ring in the holds as much, and at its own phase.
+7. **Repeatable or not.**  The correlation of each drive's band-passed
+   current between pairs of its stage's moves aligned at their starts
+   (`tlfm.recordings.repeats`): like moves (same origin and target) and
+   opposite ones (swapped).  A response
+   to the move repeats on like moves (and changes sign on opposite ones if
+   it is odd in the direction, as a linear response or a friction's is); an
+   excitation unrelated to the move does not.
 """
 
 import argparse
@@ -49,6 +64,8 @@ from tlfm.drives import QUANSER_CURRENT_LIMIT, quanser_lumped_stage
 from tlfm.estimation.measurement import quanser_encoder_counts
 from tlfm.parameters import JOINT_FRICTION_FIELDS
 from tlfm.readings import quanser_reading
+from tlfm.recordings import repeats
+from tlfm.sampling import coulomb_impulses
 
 #: The band the line is read in [Hz] (as on the rig model page).
 LINE_BAND = (25.0, 50.0)
@@ -65,12 +82,14 @@ def own_moves(rec, drive):
 
 
 def frequency_against_speed(rec, drive, window=0.25, step=0.125, band=(20.0, 70.0)):
-    """``[(speed [rad/s], frequency [Hz]), ...]`` over the stage's moves: the
-    largest peak of the current in ``band`` in each window and the mean
-    absolute joint speed there (hub low-passed at 10 Hz)."""
+    """``[(speed [rad/s], frequency [Hz], level [A]), ...]`` over the stage's
+    moves: the largest peak of the current in ``band`` in each window, the
+    RMS of the current in `LINE_BAND` there and the mean absolute joint speed
+    (hub low-passed at 10 Hz)."""
     t, i_m = rec.time, rec[f"i_m[{drive}]"]
     speed = np.abs(np.gradient(zero_phase(rec[f"theta[{drive}]"], rec.dt, (0.0, 10.0)),
                                rec.dt))
+    line = zero_phase(i_m, rec.dt, LINE_BAND)
     out = []
     for a, b in own_moves(rec, drive):
         for t0 in np.arange(a, b - window, step):
@@ -79,7 +98,8 @@ def frequency_against_speed(rec, drive, window=0.25, step=0.125, band=(20.0, 70.
             spectrum = np.abs(np.fft.rfft(x * np.hanning(x.size), n=1024))
             f = np.fft.rfftfreq(1024, rec.dt)
             keep = (f > band[0]) & (f < band[1])
-            out.append((float(speed[inside].mean()), float(f[keep][np.argmax(spectrum[keep])])))
+            out.append((float(speed[inside].mean()), float(f[keep][np.argmax(spectrum[keep])]),
+                        rms(line[inside])))
     return out
 
 
@@ -111,13 +131,17 @@ def echo_ratio(rec, law, drive, resolution=4.0, band=(16.0, 47.0), coherence=0.8
     return out
 
 
+def rms(x):
+    return float(np.sqrt(np.mean(np.square(x))))
+
+
 def line_rms(rec, drive, spans):
     """RMS of the drive's current in `LINE_BAND` over ``spans`` [A]."""
     y = zero_phase(rec[f"i_m[{drive}]"], rec.dt, LINE_BAND)
     inside = np.zeros(rec.time.size, dtype=bool)
     for a, b in spans:
         inside |= (rec.time >= a) & (rec.time <= b)
-    return float(np.sqrt(np.mean(y[inside] ** 2)))
+    return rms(y[inside])
 
 
 def lighter_drives(unit, law):
@@ -144,15 +168,18 @@ def lighter_drives(unit, law):
     return rows
 
 
-def compliant_stage(rotor, hub, stiffness, damping_ratio=0.05):
+def compliant_stage(rotor, hub, stiffness, damping_ratio=0.05, joint_damping=None):
     """Quanser's lumped stage 1 with its drive split: states the rotor's,
     the hub's and the link's deflection angles, then their rates; the
-    encoder reads the rotor."""
+    encoder reads the rotor.  Returns the continuous model's A, its column
+    for the current and its column for a torque on the rotor, and the mass
+    matrix.  ``joint_damping`` replaces the lumped model's viscous B1."""
     # The lumped model's numbers, read from its matrices with a unit drive
     # inertia: A[2] = [0, Ks, -B1, B2], A[3, 1] = -(1 + J2) Ks / J2, B[2] = ktg.
     lumped = quanser_lumped_stage(1, J1=1.0)
     A, B = np.asarray(lumped.A), np.asarray(lumped.B)
     Ks, B1, B2, ktg = A[2, 1], -A[2, 2], A[2, 3], B[2, 0]
+    B1 = B1 if joint_damping is None else joint_damping
     J2 = Ks / (-A[3, 1] - Ks)
     c = 2 * damping_ratio * math.sqrt(stiffness * rotor * hub / (rotor + hub))
     M = np.array([[rotor, 0, 0], [0, hub, 0], [0, J2, J2]])
@@ -160,17 +187,52 @@ def compliant_stage(rotor, hub, stiffness, damping_ratio=0.05):
     C = np.array([[B1 + c, -c, 0], [-c, c, -B2], [0, 0, B2]])
     Mi = np.linalg.inv(M)
     Ac = np.block([[np.zeros((3, 3)), np.eye(3)], [-Mi @ K, -Mi @ C]])
-    Bc = np.concatenate([np.zeros(3), Mi @ np.array([ktg, 0.0, 0.0])])
-    return Ac, Bc
+    on_rotor = np.concatenate([np.zeros(3), Mi @ np.array([1.0, 0.0, 0.0])])
+    return Ac, ktg * on_rotor, on_rotor, M
 
 
-def compliant_replay(rec, law, rotor, total, stiffness):
-    """(line RMS during stage 1's moves [A], whether the law hit its limit)."""
-    Ac, Bc = compliant_stage(rotor, total - rotor, stiffness)
-    one = ct.c2d(ct.ss(Ac, Bc[:, None], np.eye(6), 0), rec.dt, "zoh")
+def rotor_friction(params, mass):
+    """``after(x, before, h)``: a compliant stage 1's state after a step's
+    friction impulse on its rotor, by the package's implicit law
+    (`tlfm.sampling.coulomb_impulses`) with joint 1's Coulomb, breakaway,
+    Stribeck and skew levels of ``params``, as `tlfm.sampling.coulomb_projection`
+    applies it to the arm's joints (the rotor stuck is left at rest exactly)."""
+    m = tlfm.TLFMModel(params).matrices
+    z = np.linalg.solve(mass, [1.0, 0.0, 0.0])       # rates per unit impulse on the rotor
+    W, joint1 = np.diag([z[0], 1.0]), np.array([1.0, 0.0])
+
+    def after(x, before, h):
+        rate = np.array([before[3], 0.0])
+        limit = h * m.sliding_friction(rate) * joint1
+        hold = limit
+        if m.has_stiction and before[3] == 0.0:
+            hold = h * m.static_friction * joint1
+        p = coulomb_impulses(W, np.array([x[3], 0.0]), limit, hold, m.friction_skew)[0]
+        out = x.copy()
+        out[3:] -= z * p
+        out[:3] -= 0.5 * h * z * p
+        if abs(out[3]) <= 1e-12 * abs(x[3]):
+            out[3] = 0.0
+        return out
+    return after
+
+
+def compliant_replay(rec, law, rotor, total, stiffness, friction=None, substeps=4):
+    """Stage 1's drive current (a `Recording` with ``i_m[0]``) and whether the
+    law hit its limit.  Without ``friction`` (`TLFMParameters` whose joint-1
+    friction, viscous damping and torque bias act on the rotor) the stage is
+    linear and steps once a sample; with it, ``substeps`` times."""
+    steps = 1 if friction is None else substeps
+    h = rec.dt / steps
+    Ac, Bc, on_rotor, M = compliant_stage(
+        rotor, total - rotor, stiffness,
+        joint_damping=None if friction is None else friction.Beq1)
+    one = ct.c2d(ct.ss(Ac, np.column_stack([Bc, on_rotor]), np.eye(6), 0), h, "zoh")
     two = ct.c2d(quanser_lumped_stage(2), rec.dt, "zoh")
-    A1, B1 = np.asarray(one.A), np.asarray(one.B)[:, 0]
+    A1, B1 = np.asarray(one.A), np.asarray(one.B)
     A2, B2 = np.asarray(two.A), np.asarray(two.B)[:, 0]
+    bias = 0.0 if friction is None else friction.torque_bias1
+    after = None if friction is None else rotor_friction(friction, M)
     quantum = 2 * np.pi / np.array(quanser_encoder_counts(tlfm.TLFMParameters.quanser_2dsfl()))
     limits = QUANSER_CURRENT_LIMIT
     on = rec.gauge_on
@@ -195,9 +257,20 @@ def compliant_replay(rec, law, rotor, total, stiffness):
                                 -limits[i], limits[i])) for i in (0, 1))
         hit |= abs(i1) >= limits[0]
         current[k] = i1
-        x1, x2 = A1 @ x1 + B1 * i1, A2 @ x2 + B2 * i2
-    sim = tlfm.recordings.Recording(rec.time, {"i_m[0]": current})
-    return line_rms(sim, 0, own_moves(rec, 0)), hit
+        for _ in range(steps):
+            before, x1 = x1, A1 @ x1 + B1 @ (i1, bias)
+            if after is not None:
+                x1 = after(x1, before, h)
+        x2 = A2 @ x2 + B2 * i2
+    return tlfm.recordings.Recording(rec.time, {"i_m[0]": current}), hit
+
+
+def in_moves(rec, drive):
+    """Where ``rec``'s time lies in the stage's moves."""
+    inside = np.zeros(rec.time.size, dtype=bool)
+    for a, b in own_moves(rec, drive):
+        inside |= (rec.time >= a) & (rec.time <= b)
+    return inside
 
 
 def move_spectra(run, drive, resolution=4.0):
@@ -225,7 +298,7 @@ def main():
     warnings.simplefilter("ignore", tlfm.NumpyPathWarning)
     law = tlfm.quanser_lqr_controller()
 
-    print("1. the line's frequency against the joint's speed, in the stage's moves")
+    print("1. the line's frequency and level against the joint's speed, in the stage's moves")
     for unit in args.unit:
         rec = RUNS[unit]()
         for d in (0, 1):
@@ -233,10 +306,13 @@ def main():
             # a ripple's frequency would scale with the speed across the bins
             cells = []
             for lo, hi in SPEED_BINS:
-                f = [f for v, f in pairs if lo <= v < hi]
-                cells.append(f"{lo:.1f}-{hi:.1f} rad/s: {np.median(f):.0f} Hz ({len(f)})"
+                f = [f for v, f, _ in pairs if lo <= v < hi]
+                level = [x for v, _, x in pairs if lo <= v < hi]
+                cells.append(f"{lo:.1f}-{hi:.1f} rad/s: {np.median(f):.0f} Hz "
+                             f"{np.median(level) * 1e3:.0f} mA ({len(f)})"
                              if f else f"{lo:.1f}-{hi:.1f} rad/s: -")
-            print(f"   {unit} drive {d + 1}: median peak (windows) at " + "; ".join(cells))
+            print(f"   {unit} drive {d + 1}: median peak and level (windows) at "
+                  + "; ".join(cells))
 
     print("\n2. |H1 / (z/C)| and its phase where the coherence is >= 0.85, 16-47 Hz")
     for unit in args.unit:
@@ -265,10 +341,31 @@ def main():
         for rotor in rotors:
             cells = []
             for k in stiffness:
-                rms, hit = compliant_replay(rec, law, rotor, total, k)
-                cells.append(f"{rms * 1e3:7.1f}{'*' if hit else ' '}")
+                sim, hit = compliant_replay(rec, law, rotor, total, k)
+                band = line_rms(sim, 0, own_moves(rec, 0))
+                cells.append(f"{band * 1e3:7.1f}{'*' if hit else ' '}")
             print(f"   {total:6.3f} {rotor:6.3f} " + " ".join(cells))
     print(f"   rig: {line_rms(rec, 0, own_moves(rec, 0)) * 1e3:.1f} mA")
+
+    print("\n6. the same stage with unit 2011's joint-1 friction on its rotor (and its "
+          "viscous damping and torque bias), whole 2011 run: current in the band "
+          "[mA RMS] during stage 1's moves / out of them, and its correlation with "
+          "the rig's in the moves (* = at the limit)")
+    friction = tlfm.TLFMParameters.quanser_2dsfl(reading="unit-2011")
+    moving = in_moves(rec, 0)
+    rig = zero_phase(rec["i_m[0]"], rec.dt, LINE_BAND)
+    print(f"   {'total':>6s} {'rotor':>6s} " + " ".join(f"{k:>18.0f}" for k in stiffness))
+    for total in (0.168, 0.278):
+        for rotor in rotors:
+            cells = []
+            for k in stiffness:
+                sim, hit = compliant_replay(rec, law, rotor, total, k, friction=friction)
+                line = zero_phase(sim["i_m[0]"], rec.dt, LINE_BAND)
+                r = np.corrcoef(rig[moving], line[moving])[0, 1]
+                cells.append(f"{rms(line[moving]) * 1e3:6.1f}/{rms(line[~moving]) * 1e3:5.1f}"
+                             f" {r:+5.2f}{'*' if hit else ' '}")
+            print(f"   {total:6.3f} {rotor:6.3f} " + " ".join(cells))
+    print(f"   rig: {rms(rig[moving]) * 1e3:.1f}/{rms(rig[~moving]) * 1e3:.1f} mA")
 
     print("\n5. each drive's current over its stage's moves, whole runs: "
           "rig / reading [mA per root Hz]")
@@ -280,6 +377,18 @@ def main():
             print(f"   {unit} drive {d + 1}: " + " ".join(
                 f"{x:.0f}:{math.sqrt(a) * 1e3:.1f}/{math.sqrt(b) * 1e3:.1f}"
                 for x, a, b in zip(f[keep], rig[keep], model[keep])))
+
+    print("\n7. correlation of each drive's current in the band between its stage's "
+          "moves, aligned at their starts: like moves (same origin and target) / "
+          "opposite ones (swapped)")
+    for unit in args.unit:
+        rec = RUNS[unit]()
+        for d in (0, 1):
+            like, opposite = ([r.correlation for r in repeats(rec, f"i_m[{d}]", band=LINE_BAND,
+                                                              pairs=pairs)
+                               if r.first.stage == d] for pairs in ("like", "opposite"))
+            print(f"   {unit} drive {d + 1}: like " + " ".join(f"{r:+.2f}" for r in like)
+                  + " / opposite " + " ".join(f"{r:+.2f}" for r in opposite))
 
 
 if __name__ == "__main__":
