@@ -39,8 +39,8 @@ tables, each a test of one explanation (about two minutes):
    law at four substeps a sample: the current in the band in stage 1's
    moves and out of them, and its correlation with the rig's in the moves.
    The rig's line lives in the moves (3.5 times its level out of them) and
-   repeats from one like move to the next; a loop mode rung by the slips
-   would ring in the holds as much, and at its own phase.
+   repeats from one like move to the next (table 7); a loop mode rung by
+   the slips rings in the holds too, and at its own phase.
 7. **Repeatable or not.**  The correlation of each drive's band-passed
    current between pairs of its stage's moves aligned at their starts
    (`tlfm.recordings.repeats`): like moves (same origin and target) and
