@@ -697,3 +697,46 @@ def test_the_rig_model_page_says_a_lighter_drive_rings_only_where_it_does():
     mixed = _lighter_sentence({"a": unit(0.030, 0.0085, 0.024),
                                "b": unit(0.030, 0.003, 0.003)}, "i_m[0]")
     assert mixed.endswith("the reading's 1.0).")
+
+
+def test_the_rig_model_page_says_link_1_rings_at_the_line_only_where_it_does():
+    # Made-up spectra: the rig's gauge 1 with a peak in the line's band (a
+    # hundredfold at 35 Hz over the model's flat density), beside drive 1's line.
+    from rig_model_page import LINE_BAND, LINE_RESOLUTION, _line_band_sentence
+
+    from tlfm.recordings import Spectrum
+
+    f = np.arange(0.0, 250.0, 0.25)
+
+    def unit(peak, line, modes=()):
+        rig = 1.0 + 99.0 * np.exp(-((f - peak) / 0.5) ** 2)
+        model = np.ones_like(f)
+        return {"spectra": {"rig": {"gauge[0]": Spectrum(f, rig, "gauge[0]")},
+                            "model": {"gauge[0]": Spectrum(f, model, "gauge[0]")},
+                            "line_modes": list(modes)},
+                "line": {"i_m[0]": {"frequency": line}}}
+    # the variance ratio in the band: (width + 99 * 0.5 * sqrt(pi)) / width
+    width = LINE_BAND[1] - LINE_BAND[0]
+    ratio = (width + 99.0 * 0.5 * np.sqrt(np.pi)) / width
+    said = _line_band_sentence({"unit": unit(35.0, 35.0 + 0.4 * LINE_RESOLUTION)})
+    assert f"on unit at 35.0 Hz, with {ratio:.2g} times the fitted reading's" in said
+    assert "the rig's link 1 rings at the drives' line" in said
+    # a peak further from the line than half its resolution: not at the line
+    far = _line_band_sentence({"unit": unit(35.0, 35.0 + 0.6 * LINE_RESOLUTION)})
+    assert "rings at the drives' line" not in far and "peaks away from drive 1's line" in far
+    # a reading with a mode in the band: named, and link 1 not said to lack it
+    moded = _line_band_sentence({"unit": unit(35.0, 35.0, modes=(33.0,))})
+    assert "the fitted reading's modes there with the hubs clamped lie on unit at 33.0 Hz" \
+        in moded and "no mode" not in moded
+    # drive 1's bullet says so where the rig's line beats the model's
+    from rig_model_page import _line_cause
+
+    def finding(modes=()):
+        return {**unit(35.0, 35.0, modes), "params": tlfm.TLFMParameters.quanser_2dsfl(),
+                "line": {"i_m[0]": {"moves": (0.030, 0.001), "frequency": 35.0}}}
+    cause = _line_cause({"unit": finding()}, "i_m[0]")
+    assert "So does the rig's link 1: its gauge 1 peaks at 35.0 Hz on unit" in cause
+    assert "What excites it in the moves, these runs do not tell" in cause
+    cause = _line_cause({"unit": finding(modes=(33.0,))}, "i_m[0]")
+    assert "link 1" not in cause
+    assert "What the moves excite there and the model lacks, these runs do not tell" in cause

@@ -515,7 +515,8 @@ def _unit_section(data, unit, lqr, sheet):
 def _spectra(data, unit, runs):
     """Each gauge's spectrum on the rig, on the data sheet and on the fitted
     reading; the model's ringing bands of links 1 and 2 with stage 2
-    straight; the reading's third mode with the hubs clamped."""
+    straight; the reading's third mode with the hubs clamped, and its modes
+    in `LINE_BAND`."""
     import tlfm
 
     fitted = runs[f"reading {unit}"]
@@ -530,7 +531,9 @@ def _spectra(data, unit, runs):
             for side, rec in sides} | {
         "band": (float(bands[0][1]), SPECTRUM_TOP),
         "link2": (float(bands[1][0]), float(bands[1][1])),
-        "third": float(modes.frequency[2])}
+        "third": float(modes.frequency[2]),
+        "line_modes": [float(f) for f in modes.frequency
+                       if LINE_BAND[0] <= f <= LINE_BAND[1]]}
 
 
 def _spectra_figure(found):
@@ -575,6 +578,51 @@ def _link2_share(sp, side):
             / sp["rig"]["gauge[0]"].power(sp["link2"]))
 
 
+def _gauge_at_line(f):
+    """Where the rig's gauge 1 peaks in `LINE_BAND` in a unit's findings ``f``:
+    ``(peak [Hz], the rig's variance in the band over the fitted reading's,
+    drive 1's line [Hz], whether the peak lies within half the line's
+    resolution of it)``."""
+    sp = f["spectra"]
+    rig, model = sp["rig"]["gauge[0]"], sp["model"]["gauge[0]"]
+    peak, line = rig.peak(LINE_BAND), f["line"]["i_m[0]"]["frequency"]
+    return (peak, rig.power(LINE_BAND) / model.power(LINE_BAND), line,
+            abs(peak - line) <= LINE_RESOLUTION / 2)
+
+
+def _line_band_sentence(found):
+    """Where the rig's gauge 1 peaks in `LINE_BAND`, beside drive 1's line and
+    the fitted reading's modes there (a sentence).  The rig's link 1 is said
+    to ring at the line only where its peak lies within half the line's
+    resolution (`LINE_RESOLUTION`) of drive 1's line."""
+    said, at_line, apart, with_modes = [], [], [], []
+    for unit, f in found.items():
+        peak, ratio, line, near = _gauge_at_line(f)
+        said.append(f"on {unit} at {num(peak, 3)} Hz, with {num(ratio, 2)} times the "
+                    f"fitted reading's variance in the band (drive 1's line at "
+                    f"{num(line, 3)} Hz)")
+        modes = f["spectra"]["line_modes"]
+        if modes:
+            with_modes.append(f"on {unit} at " + _and(f"{num(x, 3)} Hz" for x in modes))
+        else:
+            (at_line if near else apart).append(unit)
+    modes = []
+    if at_line:
+        modes.append(f"on {_and(at_line)} the fitted reading has no mode there with the "
+                     "hubs clamped: the rig's link 1 rings at the drives' line (within "
+                     f"the line's {short(LINE_RESOLUTION)} Hz resolution), the model's "
+                     "does not")
+    if apart:
+        modes.append(f"on {_and(apart)} the fitted reading has no mode there with the "
+                     "hubs clamped, and the rig's gauge 1 peaks away from drive 1's line")
+    if with_modes:
+        modes.append("the fitted reading's modes there with the hubs clamped lie "
+                     + "; ".join(with_modes))
+    return (f"  From {short(LINE_BAND[0])} to {short(LINE_BAND[1])} Hz, where the "
+            "drives' currents carry their line, the rig's gauge 1 peaks "
+            + "; ".join(said) + "; " + "; and ".join(modes) + ".")
+
+
 def _spectra_text(data, found):
     """Where the gauges peak above link 1's ringing: the sentences, the
     checks, and the bullet of what remains unexplained (None if the
@@ -604,7 +652,7 @@ def _spectra_text(data, found):
         + "; ".join(peaks) + ".  In link 2's ringing band, gauge 1's variance is "
         + "; ".join(shares) + ": how much of link 2's mode link 1 carries.  The "
         "fitted reading's third mode with the hubs clamped (`tlfm.modal_analysis`) "
-        "lies " + "; ".join(thirds) + ".\n"))
+        "lies " + "; ".join(thirds) + "." + _line_band_sentence(found) + "\n"))
     low = [u for u, share in model_share.items() if share < COUPLING_SHARE]
     if not low:
         return None
@@ -937,10 +985,24 @@ def _line_cause(off, c):
                 + (f" (its mode there is damped {pct(mode[1], 2)})"
                    if mode is not None else ""))
     counts = quanser_encoder_counts(TLFMParameters.quanser_2dsfl())
+    # Where link 1 itself rings at drive 1's line and the reading has no mode
+    # there, the mode the model lacks is the link's; what excites it is open.
+    link = {u: _gauge_at_line(off[u]) for u in faster
+            if drive == 1 and "spectra" in off[u] and not off[u]["spectra"]["line_modes"]}
+    link = {u: g for u, g in link.items() if g[3] and g[1] > LINE_EXCESS}
+    ringing = ""
+    if link:
+        ringing = ("  So does the rig's link 1: its gauge 1 peaks " + _and(
+            f"at {num(g[0], 3)} Hz on {u}, with {num(g[1], 2)} times the fitted reading's "
+            "variance in the band" for u, g in link.items())
+            + " (where the gauges ring, above), where the fitted reading has no mode: "
+            "the rig's link 1 rings at the line, the model's has no mode to.")
+    question = ("What excites it in the moves, these runs do not tell" if link
+                else "What the moves excite there and the model lacks, these runs do "
+                "not tell")
     return (f"  On {_and(faster)} the rig's loop rings there while the "
-            f"stage moves, more than {short(LINE_EXCESS)} times the model's.  "
-            "What the moves excite there and the model lacks, these runs do "
-            f"not tell: {loop}, and a compliance of the gears would sit inside the "
+            f"stage moves, more than {short(LINE_EXCESS)} times the model's." + ringing
+            + f"  {question}: {loop}, and a compliance of the gears would sit inside the "
             f"loop (the encoders count the motors' turns, {_and(f'{n:,}' for n in counts)} "
             "per joint revolution).")
 
