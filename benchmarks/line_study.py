@@ -4,7 +4,7 @@ Run:  python benchmarks/line_study.py [--unit unit-2011 unit-2026]
 
 During a stage's moves both rigs' drive currents carry a line near 31-36 Hz
 (18-30 mA RMS) that the fitted readings do not replay (about 1 mA); it is
-why their raw peak currents miss the issue's 10 %.  This study prints seven
+why their raw peak currents miss the issue's 10 %.  This study prints eight
 tables, each a test of one explanation (about two minutes):
 
 1. **Resonance or ripple.**  The line's frequency and level in
@@ -48,6 +48,13 @@ tables, each a test of one explanation (about two minutes):
    to the move repeats on like moves (and changes sign on opposite ones if
    it is odd in the direction, as a linear response or a friction's is); an
    excitation unrelated to the move does not.
+8. **The arm at the line.**  Hub 1 and gauge 1 in the band during stage 1's
+   moves (Welch, pooled over the moves): how much each moves there, rig
+   against the reading, and how coherent the two are.  A line of the drive
+   alone would leave the link still; a mode of the arm moves both, together.
+   Then the reading's link-1 modes, and those of the reading with its tip
+   body's inertia at `LIGHT_TIP` (its link 1's second mode then in the band),
+   with what drive 1's current carries there in the validation window.
 """
 
 import argparse
@@ -59,6 +66,7 @@ import numpy as np
 from scipy.signal import csd, welch
 
 import tlfm
+from tlfm.analysis import natural_frequencies
 from tlfm.analysis.ringing import zero_phase
 from tlfm.drives import QUANSER_CURRENT_LIMIT, quanser_lumped_stage
 from tlfm.estimation.measurement import quanser_encoder_counts
@@ -69,6 +77,10 @@ from tlfm.sampling import coulomb_impulses
 
 #: The band the line is read in [Hz] (as on the rig model page).
 LINE_BAND = (25.0, 50.0)
+
+#: The share of a reading's tip-body inertia that puts its link 1's second
+#: mode with the hubs clamped in the line's band (table 8).
+LIGHT_TIP = 0.03
 
 #: The joint speeds [rad/s] the line's frequency is read at (table 1).
 SPEED_BINS = ((0.1, 0.3), (0.3, 0.7), (0.7, 1.1), (1.1, 1.6))
@@ -103,23 +115,36 @@ def frequency_against_speed(rec, drive, window=0.25, step=0.125, band=(20.0, 70.
     return out
 
 
+def pooled_spectra(pairs, dt, resolution=4.0):
+    """Welch's auto and cross spectra of ``pairs`` of equal-length stretches
+    ``(x, y)``, averaged over all their segments (Hann segments of about
+    ``1 / resolution`` s overlapping by half, each detrended): ``f, Sxx, Syy,
+    Sxy`` [unit^2/Hz].  Stretches shorter than a segment are left out."""
+    segment = 2 ** math.ceil(math.log2(1.0 / (resolution * dt)))
+    options = dict(fs=1.0 / dt, window="hann", nperseg=segment,
+                   noverlap=segment // 2, detrend="linear")
+    sxx = syy = sxy = 0.0
+    total = 0
+    for x, y in pairs:
+        if x.size < segment:
+            continue
+        n = 1 + (x.size - segment) // (segment // 2)
+        f, p = welch(x, **options)
+        sxx, syy = sxx + n * p, syy + n * welch(y, **options)[1]
+        sxy = sxy + n * csd(x, y, **options)[1]
+        total += n
+    return f, sxx / total, syy / total, sxy / total
+
+
 def echo_ratio(rec, law, drive, resolution=4.0, band=(16.0, 47.0), coherence=0.85):
     """``[(frequency, |H1 / (z/C)|, phase [deg]), ...]`` where the coherence of
     the current and the hub's second difference is at least ``coherence``."""
-    segment = 2 ** math.ceil(math.log2(1.0 / (resolution * rec.dt)))
-    options = dict(fs=1.0 / rec.dt, window="hann", nperseg=segment,
-                   noverlap=segment // 2, detrend="linear")
-    sii = sia = saa = 0.0
+    pairs = []
     for a, b in own_moves(rec, drive):
         inside = (rec.time >= a) & (rec.time <= b)
         th, i = rec[f"theta[{drive}]"][inside], rec[f"i_m[{drive}]"][inside][1:-1]
-        acc = th[2:] - 2 * th[1:-1] + th[:-2]
-        if i.size < segment:
-            continue
-        n = 1 + (i.size - segment) // (segment // 2)
-        f, p = welch(i, **options)
-        sii, sia = sii + n * p, sia + n * csd(i, acc, **options)[1]
-        saa = saa + n * welch(acc, **options)[1]
+        pairs.append((i, th[2:] - 2 * th[1:-1] + th[:-2]))
+    f, sii, saa, sia = pooled_spectra(pairs, rec.dt, resolution)
     h = sia / sii / (-4.0 * np.sin(np.pi * f * rec.dt) ** 2 + (f == 0))
     gamma = np.abs(sia) ** 2 / (sii * saa)
     c = law[f"i_cmd[{drive}]", f"theta[{drive}]"]
@@ -128,6 +153,24 @@ def echo_ratio(rec, law, drive, resolution=4.0, band=(16.0, 47.0), coherence=0.8
         z = np.exp(2j * np.pi * f[k] * rec.dt)
         q = h[k] / (z / complex(np.squeeze(c(z))))
         out.append((float(f[k]), float(abs(q)), float(np.degrees(np.angle(q)))))
+    return out
+
+
+def link_at_line(run, band=(25.0, 45.0)):
+    """Hub 1 and gauge 1 in ``band`` during stage 1's moves (the gauge on),
+    rig and model: ``{side: (hub RMS, gauge RMS [rad], median coherence)}``."""
+    out = {}
+    on = run.measured.gauge_on[0]
+    for side, rec in (("rig", run.measured), ("model", run.simulated)):
+        pairs = []
+        for a, b in own_moves(run.measured, 0):
+            inside = (rec.time >= max(a, on or a)) & (rec.time <= b)
+            pairs.append((rec["theta[0]"][inside], rec["gauge[0]"][inside]))
+        f, shh, sgg, shg = pooled_spectra(pairs, rec.dt)
+        keep = (f >= band[0]) & (f <= band[1])
+        df = f[1] - f[0]
+        out[side] = (math.sqrt(np.sum(shh[keep]) * df), math.sqrt(np.sum(sgg[keep]) * df),
+                     float(np.median(np.abs(shg[keep]) ** 2 / (shh[keep] * sgg[keep]))))
     return out
 
 
@@ -276,18 +319,14 @@ def in_moves(rec, drive):
 def move_spectra(run, drive, resolution=4.0):
     """Frequencies [Hz] and the rig's and model's current densities [A^2/Hz],
     pooled over the stage's moves."""
-    segment = 2 ** math.ceil(math.log2(1.0 / (resolution * run.measured.dt)))
     out = []
     for rec in (run.measured, run.simulated):
-        total, count = 0.0, 0
+        pairs = []
         for a, b in own_moves(run.measured, drive):
-            inside = (rec.time >= a) & (rec.time <= b)
-            if inside.sum() < segment:
-                continue
-            f, p = welch(rec[f"i_m[{drive}]"][inside], fs=1.0 / rec.dt, nperseg=segment,
-                         detrend="linear")
-            total, count = total + p, count + 1
-        out.append(total / count)
+            x = rec[f"i_m[{drive}]"][(rec.time >= a) & (rec.time <= b)]
+            pairs.append((x, x))
+        f, sxx, _, _ = pooled_spectra(pairs, rec.dt, resolution)
+        out.append(sxx)
     return f, out[0], out[1]
 
 
@@ -389,6 +428,34 @@ def main():
                                if r.first.stage == d] for pairs in ("like", "opposite"))
             print(f"   {unit} drive {d + 1}: like " + " ".join(f"{r:+.2f}" for r in like)
                   + " / opposite " + " ".join(f"{r:+.2f}" for r in opposite))
+
+    print("\n8. hub 1 and gauge 1 from 25 to 45 Hz during stage 1's moves, whole runs: "
+          "RMS [urad] and their median coherence, rig / reading")
+    for unit in args.unit:
+        run = tlfm.replay(RUNS[unit](), law, tlfm.TLFMParameters.quanser_2dsfl(reading=unit))
+        got = link_at_line(run)
+        print(f"   {unit}: " + " | ".join(
+            f"{side}: hub {h * 1e6:6.1f}, gauge {g * 1e6:6.1f}, coherence {c:.2f}"
+            for side, (h, g, c) in got.items()))
+    print("   the reading's link-1 modes with the hubs clamped [Hz], and with its tip "
+          f"body's inertia Jt1 at {LIGHT_TIP:.0%}: those modes and drive 1's current in "
+          "the band during stage 1's moves [mA RMS], validation windows")
+    for unit in args.unit:
+        fitted = tlfm.TLFMParameters.quanser_2dsfl(reading=unit)
+        light = fitted.replace(Jt1=LIGHT_TIP * fitted.Jt1)
+        v0, v1 = quanser_reading(unit)["validated_on"]["window"]
+        part = RUNS[unit]().window(v0, v1)
+        cells = []
+        for arm in (fitted, light):
+            # the replays' arm: two clamped-mass modes per link
+            model = tlfm.TLFMModel(arm, n_modes=2, mode_shapes="clamped-mass")
+            modes = natural_frequencies(model, 0.0, hubs="clamped")
+            run = tlfm.replay(part, law, arm)
+            spans = own_moves(run.measured, 0)
+            cells.append(" ".join(f"{x:.1f}" for x in modes[:4])
+                         + f"; line {line_rms(run.simulated, 0, spans) * 1e3:.1f}")
+        print(f"   {unit}: reading {cells[0]} | light tip {cells[1]} | rig's line "
+              f"{line_rms(run.measured, 0, spans) * 1e3:.1f}")
 
 
 if __name__ == "__main__":
