@@ -54,7 +54,9 @@ tables, each a test of one explanation (about two minutes):
    alone would leave the link still; a mode of the arm moves both, together.
    Then the reading's link-1 modes, and those of the reading with its tip
    body's inertia at `LIGHT_TIP` (its link 1's second mode then in the band),
-   with what drive 1's current carries there in the validation window.
+   with what drive 1's current carries there in the validation window; and
+   `REFIT` refitted from each (`tlfm.identify`, on the reading's fitted
+   window): whether the runs tell the two tips apart.
 """
 
 import argparse
@@ -81,6 +83,10 @@ LINE_BAND = (25.0, 50.0)
 #: The share of a reading's tip-body inertia that puts its link 1's second
 #: mode with the hubs clamped in the line's band (table 8).
 LIGHT_TIP = 0.03
+
+#: What table 8 refits with the light tip: link 1's rigidity and damping,
+#: drive 1's inertia and friction, gauge 1's gain.
+REFIT = ("EI1", "zeta1", "Jh1", "gauge_gain1", "Beq1", "coulomb1")
 
 #: The joint speeds [rad/s] the line's frequency is read at (table 1).
 SPEED_BINS = ((0.1, 0.3), (0.3, 0.7), (0.7, 1.1), (1.1, 1.6))
@@ -439,14 +445,20 @@ def main():
             for side, (h, g, c) in got.items()))
     print("   the reading's link-1 modes with the hubs clamped [Hz], and with its tip "
           f"body's inertia Jt1 at {LIGHT_TIP:.0%}: those modes and drive 1's current in "
-          "the band during stage 1's moves [mA RMS], validation windows")
+          "the band during stage 1's moves [mA RMS], validation windows; then "
+          f"{', '.join(REFIT)} refitted on the fitted window from the reading and "
+          "from its light tip: the cost, and the refit light tip's modes and line")
     for unit in args.unit:
+        reading = quanser_reading(unit)
         fitted = tlfm.TLFMParameters.quanser_2dsfl(reading=unit)
         light = fitted.replace(Jt1=LIGHT_TIP * fitted.Jt1)
-        v0, v1 = quanser_reading(unit)["validated_on"]["window"]
-        part = RUNS[unit]().window(v0, v1)
+        v0, v1 = reading["validated_on"]["window"]
+        f0, f1 = reading["fitted_on"]["window"]
+        part, fit_part = RUNS[unit]().window(v0, v1), RUNS[unit]().window(f0, f1)
+        refits = [tlfm.identify([(fit_part, law)], free=REFIT, params=arm, workers=2)
+                  for arm in (fitted, light)]
         cells = []
-        for arm in (fitted, light):
+        for arm in (fitted, light, refits[1].params):
             # the replays' arm: two clamped-mass modes per link
             model = tlfm.TLFMModel(arm, n_modes=2, mode_shapes="clamped-mass")
             modes = natural_frequencies(model, 0.0, hubs="clamped")
@@ -456,6 +468,8 @@ def main():
                          + f"; line {line_rms(run.simulated, 0, spans) * 1e3:.1f}")
         print(f"   {unit}: reading {cells[0]} | light tip {cells[1]} | rig's line "
               f"{line_rms(run.measured, 0, spans) * 1e3:.1f}")
+        print(f"   {unit}: refit cost from the reading {refits[0].optimizer.cost:.4f}, from "
+              f"the light tip {refits[1].optimizer.cost:.4f}; refit light tip {cells[2]}")
 
 
 if __name__ == "__main__":
