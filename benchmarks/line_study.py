@@ -4,7 +4,7 @@ Run:  python benchmarks/line_study.py [--unit unit-2011 unit-2026]
 
 During a stage's moves both rigs' drive currents carry a line near 31-36 Hz
 (18-30 mA RMS) that the fitted readings do not replay (about 1 mA); it is
-why their raw peak currents miss the issue's 10 %.  This study prints eight
+why their raw peak currents miss the issue's 10 %.  This study prints nine
 tables, each a test of one explanation (about two minutes):
 
 1. **Resonance or ripple.**  The line's frequency and level in
@@ -57,6 +57,20 @@ tables, each a test of one explanation (about two minutes):
    with what drive 1's current carries there in the validation window; and
    `REFIT` refitted from each (`tlfm.identify`, on the reading's fitted
    window): whether the runs tell the two tips apart.
+9. **Each drive's loop mode.**  Quanser's law, its rate read through a
+   40 Hz filter, closes a mode on each drive's own inertia (drive 1's
+   `DRIVE_INERTIA`, drive 2's rotor behind its gear) that a stuck joint
+   does not have.  The rig's loop linearised at rest with the joints sliding
+   (Coulomb friction and breakaway left out, the encoders unrounded;
+   `RigLoop.linearize`, python-control's, on the package's sampled loop,
+   which tests/test_rig_digital_loop.py holds against `control.c2d`): its
+   modes from 15 to 60 Hz on the reading and on the data sheet's arm; the
+   rig's line, the peak of each drive's current and hub in `LINE_BAND` over
+   the whole run with the damping ratio its half-power width allows; and
+   the drive inertia at which the loop's least damped mode in the band is
+   as lightly damped as the rig's line, with that mode's frequency, and
+   what the validation window's replay with that inertia carries in the
+   band and how far its peak current is from the rig's.
 """
 
 import argparse
@@ -65,6 +79,7 @@ import warnings
 
 import control as ct
 import numpy as np
+from scipy.optimize import brentq
 from scipy.signal import csd, welch
 
 import tlfm
@@ -87,6 +102,10 @@ LIGHT_TIP = 0.03
 #: What table 8 refits with the light tip: link 1's rigidity and damping,
 #: drive 1's inertia and friction, gauge 1's gain.
 REFIT = ("EI1", "zeta1", "Jh1", "gauge_gain1", "Beq1", "coulomb1")
+
+#: The inertia each drive's loop mode turns on (table 9): drive 1's hub and
+#: drive 2's rotor.
+DRIVE_INERTIA = ("Jh1", "Jr2")
 
 #: The joint speeds [rad/s] the line's frequency is read at (table 1).
 SPEED_BINS = ((0.1, 0.3), (0.3, 0.7), (0.7, 1.1), (1.1, 1.6))
@@ -178,6 +197,66 @@ def link_at_line(run, band=(25.0, 45.0)):
         out[side] = (math.sqrt(np.sum(shh[keep]) * df), math.sqrt(np.sum(sgg[keep]) * df),
                      float(np.median(np.abs(shg[keep]) ** 2 / (shh[keep] * sgg[keep]))))
     return out
+
+
+def loop_modes(params, law, band=(15.0, 60.0)):
+    """The modes of Quanser's loop on ``params`` with both joints sliding:
+    ``[(frequency [Hz], damping ratio), ...]`` in ``band``, by frequency.
+
+    Sliding, the Coulomb friction is a constant torque: it and the
+    breakaway are left out of the linearisation, as are the encoders'
+    counts (the loop is linearised at rest, where a rounding has no slope).
+    """
+    sliding = params.replace(coulomb1=0.0, coulomb2=0.0, stiction1=0.0, stiction2=0.0)
+    loop = tlfm.rig_loop(law, sliding, encoder_counts=(0, 0))
+    z = np.linalg.eigvals(loop.linearize(loop.initial_state(), np.zeros(2)).A)
+    # the controller's deadbeat poles (z = 0) have no frequency
+    s = np.log(z[z != 0].astype(complex)) / loop.dt
+    f, zeta = np.abs(s) / (2 * np.pi), -s.real / np.abs(s)
+    keep = (s.imag > 0) & (f >= band[0]) & (f <= band[1])
+    return sorted(zip(f[keep].tolist(), zeta[keep].tolist()))
+
+
+def least_damped(params, law, band=LINE_BAND):
+    """The loop's least damped mode in ``band``: ``(frequency, damping ratio)``,
+    ``(nan, inf)`` if it has none there."""
+    modes = loop_modes(params, law, band)
+    return min(modes, key=lambda mode: mode[1]) if modes else (math.nan, math.inf)
+
+
+def line_peak(rec, channel, band=LINE_BAND, resolution=0.25):
+    """The highest peak of ``channel``'s spectrum over the whole run in
+    ``band`` and the damping ratio its half-power width allows:
+    ``(frequency [Hz], width / (2 frequency))``.  A resonance's width is
+    ``2 zeta f``; anything else that widens the peak (the line's frequency
+    moving, the spectrum's own resolution) makes this an upper bound."""
+    spec = tlfm.recordings.spectrum(rec, channel, resolution=resolution)
+    f, p = spec.frequency, spec.density
+    inside = np.flatnonzero((f >= band[0]) & (f <= band[1]))
+    k = inside[np.argmax(p[inside])]
+    half = p[k] / 2
+    lo = k - np.argmax(p[k::-1] <= half)          # the first bins at or below half
+    hi = k + np.argmax(p[k:] <= half)
+    f_lo = np.interp(half, (p[lo], p[lo + 1]), (f[lo], f[lo + 1]))
+    f_hi = np.interp(half, (p[hi], p[hi - 1]), (f[hi], f[hi - 1]))
+    return float(f[k]), float((f_hi - f_lo) / (2 * f[k]))
+
+
+def matching_inertia(params, law, field, zeta, lightest=0.05, steps=40):
+    """The value of ``field`` (a drive's inertia), below the reading's and
+    at least ``lightest`` times it, at which the loop's least damped mode in
+    `LINE_BAND` has the damping ratio ``zeta``: ``(value, frequency [Hz])``,
+    the heaviest such value, or None if there is none."""
+    def excess(value):
+        return least_damped(params.replace(**{field: value}), law)[1] - zeta
+
+    values = getattr(params, field) * np.geomspace(1.0, lightest, steps)
+    signs = [excess(v) > 0 for v in values]
+    for k in range(1, steps):
+        if signs[k - 1] and not signs[k]:
+            value = brentq(excess, values[k], values[k - 1], xtol=1e-6 * values[k])
+            return value, least_damped(params.replace(**{field: value}), law)[0]
+    return None
 
 
 def rms(x):
@@ -470,6 +549,36 @@ def main():
               f"{line_rms(run.measured, 0, spans) * 1e3:.1f}")
         print(f"   {unit}: refit cost from the reading {refits[0].optimizer.cost:.4f}, from "
               f"the light tip {refits[1].optimizer.cost:.4f}; refit light tip {cells[2]}")
+
+    print("\n9. the loop's modes with the joints sliding, 15-60 Hz [Hz/damping ratio]; the "
+          "rig's line (peak and the damping its half-power width allows, whole runs); "
+          "the drive inertia at which the loop's least damped mode in the band is as "
+          "lightly damped as the rig's current line, and the validation window replayed "
+          "with it: the drive's current in the band in its stage's moves, its peak's error")
+    sheet = tlfm.TLFMParameters.quanser_2dsfl()
+    print("   data sheet's arm: " + " ".join(f"{f:.1f}/{z:.3f}"
+                                         for f, z in loop_modes(sheet, law)))
+    for unit in args.unit:
+        rec, fitted = RUNS[unit](), tlfm.TLFMParameters.quanser_2dsfl(reading=unit)
+        v0, v1 = quanser_reading(unit)["validated_on"]["window"]
+        part = rec.window(v0, v1)
+        print(f"   {unit} reading: " + " ".join(f"{f:.1f}/{z:.3f}"
+                                              for f, z in loop_modes(fitted, law)))
+        for d, field in enumerate(DRIVE_INERTIA):
+            peaks = {name: line_peak(rec, f"{name}[{d}]") for name in ("i_m", "theta")}
+            cells = [f"{name} {f:.1f} Hz/{z:.3f}" for name, (f, z) in peaks.items()]
+            match = matching_inertia(fitted, law, field, peaks["i_m"][1])
+            found = "none"
+            if match is not None:
+                run = tlfm.replay(part, law, fitted.replace(**{field: match[0]}))
+                spans = own_moves(run.measured, d)
+                s, m = run.metrics.currents[f"i_m[{d}]"]["peak"]
+                found = (f"{field} {match[0]:.4f} (reading {getattr(fitted, field):.4f}, "
+                         f"data sheet {getattr(sheet, field):.4f}) at {match[1]:.1f} Hz: "
+                         f"line {line_rms(run.simulated, d, spans) * 1e3:.1f} mA (rig "
+                         f"{line_rms(run.measured, d, spans) * 1e3:.1f}), peak "
+                         f"{(s - m) / m * 100:+.1f} %")
+            print(f"   {unit} drive {d + 1}: rig " + ", ".join(cells) + f"; {found}")
 
 
 if __name__ == "__main__":
