@@ -4,7 +4,7 @@ Run:  python benchmarks/line_study.py [--unit unit-2011 unit-2026]
 
 During a stage's moves both rigs' drive currents carry a line near 31-36 Hz
 (18-30 mA RMS) that the fitted readings do not replay (about 1 mA); it is
-why their raw peak currents miss the issue's 10 %.  This study prints nine
+why their raw peak currents miss the issue's 10 %.  This study prints ten
 tables, each a test of one explanation (about two minutes):
 
 1. **Resonance or ripple.**  The line's frequency and level in
@@ -71,6 +71,14 @@ tables, each a test of one explanation (about two minutes):
    as lightly damped as the rig's line, with that mode's frequency, and
    what the validation window's replay with that inertia carries in the
    band and how far its peak current is from the rig's.
+10. **Drive 1's own balance.**  What the rig's channels alone say of drive
+   1: the least-squares fit of ``K_tg i_m = J th'' + c M + F_c sign(th') +
+   B th' + tau_0`` (`hub_balance`), with ``M`` the root moment that gauge 1
+   reads by Quanser's calibration and the data sheet's rigidity, on the rig
+   and on the reading's and the data sheet's replays of the whole run (where
+   the fit should give back each model's own drive inertia and ratio of
+   rigidity to gauge gain), over the stage's moves and over every sliding
+   sample.
 """
 
 import argparse
@@ -85,7 +93,7 @@ from scipy.signal import csd, welch
 import tlfm
 from tlfm.analysis import natural_frequencies
 from tlfm.analysis.ringing import zero_phase
-from tlfm.drives import QUANSER_CURRENT_LIMIT, quanser_lumped_stage
+from tlfm.drives import QUANSER_CURRENT_LIMIT, drive_constants, quanser_lumped_stage
 from tlfm.estimation.measurement import quanser_encoder_counts
 from tlfm.parameters import JOINT_FRICTION_FIELDS
 from tlfm.readings import quanser_reading
@@ -257,6 +265,36 @@ def matching_inertia(params, law, field, zeta, lightest=0.05, steps=40):
             value = brentq(excess, values[k], values[k - 1], xtol=1e-6 * values[k])
             return value, least_damped(params.replace(**{field: value}), law)[0]
     return None
+
+
+def hub_balance(rec, cut=8.0, min_speed=0.05, moves_only=True):
+    """Drive 1's torque balance read from a run's channels alone:
+    ``(J, c, F_c, B, tau_0)``, the least-squares fit of
+
+        K_tg i_m = J th'' + c M + F_c sign(th') + B th' + tau_0
+
+    over the samples where the joint turns faster than ``min_speed``
+    [rad/s] (in stage 1's moves if ``moves_only``; the gauge on), every
+    signal low-passed at ``cut`` Hz, with the data sheet's torque constant
+    ``K_tg`` and ``M = EI_1 3 g / L_1`` the root moment gauge 1's reading
+    ``g`` gives with Quanser's calibration and the data sheet's rigidity: a
+    drive inertia, how much of that moment the hub feels (-1 where the
+    calibration and rigidity are the rig's), the sliding friction, the
+    viscous friction and a steady torque.  The links' inertia is in ``M``.
+    """
+    sheet = tlfm.TLFMParameters.quanser_2dsfl()
+    ktg = drive_constants(sheet.as_dict())[0][0]
+    band = (0.0, cut)
+    theta = zero_phase(rec["theta[0]"], rec.dt, band)
+    speed = np.gradient(theta, rec.dt)
+    moment = sheet.EI1 * 3.0 / sheet.L1 * zero_phase(rec["gauge[0]"], rec.dt, band)
+    use = (np.abs(speed) > min_speed) & (rec.time > (rec.gauge_on[0] or -math.inf))
+    if moves_only:
+        use &= in_moves(rec, 0)
+    X = np.column_stack([np.gradient(speed, rec.dt), moment, np.sign(speed), speed,
+                         np.ones_like(speed)])
+    y = ktg * zero_phase(rec["i_m[0]"], rec.dt, band)
+    return tuple(np.linalg.lstsq(X[use], y[use], rcond=None)[0].tolist())
 
 
 def rms(x):
@@ -580,6 +618,26 @@ def main():
                          f"{(s - m) / m * 100:+.1f} %")
             print(f"   {unit} drive {d + 1}: rig " + ", ".join(cells) + f"; {found}")
 
+
+    print("\n10. drive 1's torque balance from each run's channels (`hub_balance`), whole "
+          "runs: its inertia J [kg m^2] and the share c of gauge 1's moment it feels, "
+          "over stage 1's moves faster than 0.05 rad/s and over every sample faster "
+          "than 0.02 rad/s; rig / the reading's replay / the data sheet's replay")
+    sheet = tlfm.TLFMParameters.quanser_2dsfl()
+    for unit in args.unit:
+        rec, fitted = RUNS[unit](), tlfm.TLFMParameters.quanser_2dsfl(reading=unit)
+        runs = {"rig": rec, "reading": tlfm.replay(rec, law, fitted).simulated,
+                "data sheet": tlfm.replay(rec, law, sheet).simulated}
+        for what, options in (("moves", {}),
+                              ("sliding", dict(min_speed=0.02, moves_only=False))):
+            cells = []
+            for name, run in runs.items():
+                J, c, *_ = hub_balance(run, **options)
+                cells.append(f"{name} J {J:.3f} c {c:+.2f}")
+            print(f"   {unit} {what:8s}: " + " | ".join(cells))
+        print(f"   {unit} the models' own: reading Jh1 {fitted.Jh1:.3f}, c "
+              f"{-fitted.EI1 / fitted.gauge_gain1 / sheet.EI1:+.2f}; data sheet Jh1 "
+              f"{sheet.Jh1:.3f}, c -1")
 
 if __name__ == "__main__":
     main()
