@@ -218,8 +218,9 @@ def loop_modes(params, law, band=(15.0, 60.0)):
     sliding = params.replace(coulomb1=0.0, coulomb2=0.0, stiction1=0.0, stiction2=0.0)
     loop = tlfm.rig_loop(law, sliding, encoder_counts=(0, 0))
     z = np.linalg.eigvals(loop.linearize(loop.initial_state(), np.zeros(2)).A)
-    # the controller's deadbeat poles (z = 0) have no frequency
-    s = np.log(z[z != 0].astype(complex)) / loop.dt
+    # the controller's deadbeat poles (z = 0) and the states that hold
+    # (z = 1: the gauges' bias sums) are no modes
+    s = np.log(z[(z != 0) & (z != 1)].astype(complex)) / loop.dt
     f, zeta = np.abs(s) / (2 * np.pi), -s.real / np.abs(s)
     keep = (s.imag > 0) & (f >= band[0]) & (f <= band[1])
     return sorted(zip(f[keep].tolist(), zeta[keep].tolist()))
