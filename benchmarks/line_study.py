@@ -78,7 +78,11 @@ tables, each a test of one explanation (about two minutes):
    and on the reading's and the data sheet's replays of the whole run (where
    the fit should give back each model's own drive inertia and ratio of
    rigidity to gauge gain), over the stage's moves and over every sliding
-   sample.
+   sample.  Then `BALANCE_REFIT` refitted on the reading's fitted window
+   from the reading with drive 1 at the moves' balance and gauge 1's gain
+   set so that the model's hub feels the rig's share of the moment: where
+   the fit takes them, its cost against the reading's, and the validation
+   window's peak currents and loop mode.
 """
 
 import argparse
@@ -110,6 +114,9 @@ LIGHT_TIP = 0.03
 #: What table 8 refits with the light tip: link 1's rigidity and damping,
 #: drive 1's inertia and friction, gauge 1's gain.
 REFIT = ("EI1", "zeta1", "Jh1", "gauge_gain1", "Beq1", "coulomb1")
+
+#: What table 10 refits from drive 1's balance.
+BALANCE_REFIT = ("Jh1", "gauge_gain1", "EI1", "Beq1", "coulomb1", "zeta1")
 
 #: The inertia each drive's loop mode turns on (table 9): drive 1's hub and
 #: drive 2's rotor.
@@ -623,7 +630,9 @@ def main():
     print("\n10. drive 1's torque balance from each run's channels (`hub_balance`), whole "
           "runs: its inertia J [kg m^2] and the share c of gauge 1's moment it feels, "
           "over stage 1's moves faster than 0.05 rad/s and over every sample faster "
-          "than 0.02 rad/s; rig / the reading's replay / the data sheet's replay")
+          "than 0.02 rad/s; rig / the reading's replay / the data sheet's replay; "
+          f"then {', '.join(BALANCE_REFIT)} refitted from the reading and from its "
+          "balance")
     sheet = tlfm.TLFMParameters.quanser_2dsfl()
     for unit in args.unit:
         rec, fitted = RUNS[unit](), tlfm.TLFMParameters.quanser_2dsfl(reading=unit)
@@ -639,6 +648,25 @@ def main():
         print(f"   {unit} the models' own: reading Jh1 {fitted.Jh1:.3f}, c "
               f"{-fitted.EI1 / fitted.gauge_gain1 / sheet.EI1:+.2f}; data sheet Jh1 "
               f"{sheet.Jh1:.3f}, c -1")
+        reading = quanser_reading(unit)
+        f0, f1 = reading["fitted_on"]["window"]
+        v0, v1 = reading["validated_on"]["window"]
+        J, c, *_ = hub_balance(rec)
+        # the gain at which the model's hub feels -c times the data sheet's moment
+        start = fitted.replace(Jh1=J, gauge_gain1=fitted.EI1 / (-c * sheet.EI1))
+        cells = []
+        for name, arm in (("reading", fitted), ("balance", start)):
+            fit = tlfm.identify([(rec.window(f0, f1), law)], free=BALANCE_REFIT,
+                                params=arm, workers=2)
+            run = tlfm.replay(rec.window(v0, v1), law, fit.params)
+            peaks = [(s - m) / m * 100 for s, m in
+                     (run.metrics.currents[f"i_m[{d}]"]["peak"] for d in (0, 1))]
+            f, z = least_damped(fit.params, law)
+            cells.append(f"from the {name} (Jh1 {arm.Jh1:.3f}, gauge_gain1 "
+                         f"{arm.gauge_gain1:.2f}): Jh1 {fit.params.Jh1:.3f}, gauge_gain1 "
+                         f"{fit.params.gauge_gain1:.2f}, cost {fit.optimizer.cost:.4f}, "
+                         f"peaks {peaks[0]:+.1f} {peaks[1]:+.1f} %, loop {f:.1f} Hz/{z:.3f}")
+        print(f"   {unit} refit " + " | ".join(cells))
 
 if __name__ == "__main__":
     main()
