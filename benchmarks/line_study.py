@@ -5,7 +5,7 @@ Run:  python benchmarks/line_study.py [--unit unit-2011 unit-2026]
 During a stage's moves both rigs' drive currents carry a line near 31-36 Hz
 (18-30 mA RMS) that the fitted readings do not replay (about 1 mA); it is
 why their raw peak currents miss the issue's 10 %.  This study prints ten
-tables, each a test of one explanation (about two minutes):
+tables, each a test of one explanation (about three and a half minutes):
 
 1. **Resonance or ripple.**  The line's frequency and level in
    quarter-second windows through each of the stage's moves, beside the
@@ -602,14 +602,16 @@ def main():
           "lightly damped as the rig's current line, and the validation window replayed "
           "with it: the drive's current in the band in its stage's moves, its peak's error")
     sheet = tlfm.TLFMParameters.quanser_2dsfl()
-    print("   data sheet's arm: " + " ".join(f"{f:.1f}/{z:.3f}"
-                                         for f, z in loop_modes(sheet, law)))
+
+    def listed(modes):
+        return " ".join(f"{f:.1f}/{z:.3f}" for f, z in modes)
+
+    print("   data sheet's arm: " + listed(loop_modes(sheet, law)))
     for unit in args.unit:
         rec, fitted = RUNS[unit](), tlfm.TLFMParameters.quanser_2dsfl(reading=unit)
         v0, v1 = quanser_reading(unit)["validated_on"]["window"]
         part = rec.window(v0, v1)
-        print(f"   {unit} reading: " + " ".join(f"{f:.1f}/{z:.3f}"
-                                              for f, z in loop_modes(fitted, law)))
+        print(f"   {unit} reading: " + listed(loop_modes(fitted, law)))
         for d, field in enumerate(DRIVE_INERTIA):
             peaks = {name: line_peak(rec, f"{name}[{d}]") for name in ("i_m", "theta")}
             cells = [f"{name} {f:.1f} Hz/{z:.3f}" for name, (f, z) in peaks.items()]
@@ -626,14 +628,12 @@ def main():
                          f"{(s - m) / m * 100:+.1f} %")
             print(f"   {unit} drive {d + 1}: rig " + ", ".join(cells) + f"; {found}")
 
-
     print("\n10. drive 1's torque balance from each run's channels (`hub_balance`), whole "
           "runs: its inertia J [kg m^2] and the share c of gauge 1's moment it feels, "
           "over stage 1's moves faster than 0.05 rad/s and over every sample faster "
           "than 0.02 rad/s; rig / the reading's replay / the data sheet's replay; "
           f"then {', '.join(BALANCE_REFIT)} refitted from the reading and from its "
           "balance")
-    sheet = tlfm.TLFMParameters.quanser_2dsfl()
     for unit in args.unit:
         rec, fitted = RUNS[unit](), tlfm.TLFMParameters.quanser_2dsfl(reading=unit)
         runs = {"rig": rec, "reading": tlfm.replay(rec, law, fitted).simulated,
@@ -667,6 +667,7 @@ def main():
                          f"{fit.params.gauge_gain1:.2f}, cost {fit.optimizer.cost:.4f}, "
                          f"peaks {peaks[0]:+.1f} {peaks[1]:+.1f} %, loop {f:.1f} Hz/{z:.3f}")
         print(f"   {unit} refit " + " | ".join(cells))
+
 
 if __name__ == "__main__":
     main()
