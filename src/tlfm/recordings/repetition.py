@@ -78,15 +78,20 @@ class Repeat(NamedTuple):
     peaks: tuple[float, float]
 
 
-def _alike(a, b):
+def _ends_match(a, b, origin, target):
+    # Move a against b's stage and the ends (origin, target) given for it.
     step = abs(a.target - a.origin)
     return (a.stage == b.stage and step > 0
-            and abs(a.origin - b.origin) <= LIKE_TOLERANCE * step
-            and abs(a.target - b.target) <= LIKE_TOLERANCE * step)
+            and abs(a.origin - origin) <= LIKE_TOLERANCE * step
+            and abs(a.target - target) <= LIKE_TOLERANCE * step)
+
+
+def _alike(a, b):
+    return _ends_match(a, b, b.origin, b.target)
 
 
 def _opposite(a, b):
-    return _alike(a, b._replace(origin=b.target, target=b.origin))
+    return _ends_match(a, b, b.target, b.origin)
 
 
 _PAIRS = {"like": _alike, "opposite": _opposite}
