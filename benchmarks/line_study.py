@@ -5,7 +5,7 @@ Run:  python benchmarks/line_study.py [--unit unit-2011 unit-2026]
 During a stage's moves both rigs' drive currents carry a line near 31-36 Hz
 (18-30 mA RMS) that the fitted readings do not replay (about 1 mA); it is
 why their raw peak currents miss the issue's 10 %.  This study prints ten
-tables, each a test of one explanation (about three and a half minutes):
+tables, each a test of one explanation (about three minutes):
 
 1. **Resonance or ripple.**  The line's frequency and level in
    quarter-second windows through each of the stage's moves, beside the
@@ -86,6 +86,7 @@ tables, each a test of one explanation (about three and a half minutes):
 """
 
 import argparse
+import functools
 import math
 import warnings
 
@@ -127,6 +128,14 @@ SPEED_BINS = ((0.1, 0.3), (0.3, 0.7), (0.7, 1.1), (1.1, 1.6))
 
 RUNS = {"unit-2011": tlfm.recordings.quanser_2011_full_state,
         "unit-2026": tlfm.recordings.unit_2026_full_state}
+
+
+@functools.cache
+def reading_replay(unit):
+    """The unit's reading replaying its whole run with Quanser's LQR
+    (tables 5, 8 and 10 read the same replay)."""
+    return tlfm.replay(RUNS[unit](), tlfm.quanser_lqr_controller(),
+                       tlfm.TLFMParameters.quanser_2dsfl(reading=unit))
 
 
 def own_moves(rec, drive):
@@ -309,13 +318,18 @@ def rms(x):
     return float(np.sqrt(np.mean(np.square(x))))
 
 
+def within(time, spans):
+    """Where ``time`` lies in any of ``spans`` ``[(start, stop), ...]``."""
+    inside = np.zeros(time.size, dtype=bool)
+    for a, b in spans:
+        inside |= (time >= a) & (time <= b)
+    return inside
+
+
 def line_rms(rec, drive, spans):
     """RMS of the drive's current in `LINE_BAND` over ``spans`` [A]."""
     y = zero_phase(rec[f"i_m[{drive}]"], rec.dt, LINE_BAND)
-    inside = np.zeros(rec.time.size, dtype=bool)
-    for a, b in spans:
-        inside |= (rec.time >= a) & (rec.time <= b)
-    return rms(y[inside])
+    return rms(y[within(rec.time, spans)])
 
 
 def lighter_drives(unit, law):
@@ -441,10 +455,7 @@ def compliant_replay(rec, law, rotor, total, stiffness, friction=None, substeps=
 
 def in_moves(rec, drive):
     """Where ``rec``'s time lies in the stage's moves."""
-    inside = np.zeros(rec.time.size, dtype=bool)
-    for a, b in own_moves(rec, drive):
-        inside |= (rec.time >= a) & (rec.time <= b)
-    return inside
+    return within(rec.time, own_moves(rec, drive))
 
 
 def move_spectra(run, drive, resolution=4.0):
@@ -540,7 +551,7 @@ def main():
     print("\n5. each drive's current over its stage's moves, whole runs: "
           "rig / reading [mA per root Hz]")
     for unit in args.unit:
-        run = tlfm.replay(RUNS[unit](), law, tlfm.TLFMParameters.quanser_2dsfl(reading=unit))
+        run = reading_replay(unit)
         for d in (0, 1):
             f, rig, model = move_spectra(run, d)
             keep = (f >= 12) & (f <= 48)
@@ -563,7 +574,7 @@ def main():
     print("\n8. hub 1 and gauge 1 from 25 to 45 Hz during stage 1's moves, whole runs: "
           "RMS [urad] and their median coherence, rig / reading")
     for unit in args.unit:
-        run = tlfm.replay(RUNS[unit](), law, tlfm.TLFMParameters.quanser_2dsfl(reading=unit))
+        run = reading_replay(unit)
         got = link_at_line(run)
         print(f"   {unit}: " + " | ".join(
             f"{side}: hub {h * 1e6:6.1f}, gauge {g * 1e6:6.1f}, coherence {c:.2f}"
@@ -636,22 +647,21 @@ def main():
           "balance")
     for unit in args.unit:
         rec, fitted = RUNS[unit](), tlfm.TLFMParameters.quanser_2dsfl(reading=unit)
-        runs = {"rig": rec, "reading": tlfm.replay(rec, law, fitted).simulated,
+        runs = {"rig": rec, "reading": reading_replay(unit).simulated,
                 "data sheet": tlfm.replay(rec, law, sheet).simulated}
+        balances = {}
         for what, options in (("moves", {}),
                               ("sliding", dict(min_speed=0.02, moves_only=False))):
-            cells = []
-            for name, run in runs.items():
-                J, c, *_ = hub_balance(run, **options)
-                cells.append(f"{name} J {J:.3f} c {c:+.2f}")
-            print(f"   {unit} {what:8s}: " + " | ".join(cells))
+            balances[what] = {name: hub_balance(run, **options) for name, run in runs.items()}
+            print(f"   {unit} {what:8s}: " + " | ".join(
+                f"{name} J {J:.3f} c {c:+.2f}" for name, (J, c, *_) in balances[what].items()))
         print(f"   {unit} the models' own: reading Jh1 {fitted.Jh1:.3f}, c "
               f"{-fitted.EI1 / fitted.gauge_gain1 / sheet.EI1:+.2f}; data sheet Jh1 "
               f"{sheet.Jh1:.3f}, c -1")
         reading = quanser_reading(unit)
         f0, f1 = reading["fitted_on"]["window"]
         v0, v1 = reading["validated_on"]["window"]
-        J, c, *_ = hub_balance(rec)
+        J, c, *_ = balances["moves"]["rig"]
         # the gain at which the model's hub feels -c times the data sheet's moment
         start = fitted.replace(Jh1=J, gauge_gain1=fitted.EI1 / (-c * sheet.EI1))
         cells = []
